@@ -72,6 +72,8 @@ def nose_top(x: np.ndarray) -> np.ndarray:
     half, w = 0.5 * DESIGN.gauge, PARAMS.nose_full_height_width
     x_h = math.sqrt((DESIGN.radius + half) ** 2 - (DESIGN.radius - half - w) ** 2)
     lowering = PARAMS.nose_tip_lowering * cosine((x - X_TIP) / (x_h - X_TIP))
+    chamfer = np.clip(1.0 - (x - X_TIP) / PARAMS.nose_tip_chamfer_length, 0.0, 1.0)
+    lowering = lowering + PARAMS.nose_tip_chamfer * chamfer
     y_mid = np.minimum(HEAD.gauge_point + 0.5 * nose_width(x), HEAD.crown)
     return np.maximum(lowering, np.interp(y_mid, HEAD.y, HEAD.z))
 
@@ -153,7 +155,8 @@ def test_crossing_nose_top_and_width_follow_the_stated_curves() -> None:
     x = np.array([p for p, _ in slices])
     tops = np.array([top(p) for _, p in slices])
     np.testing.assert_allclose(tops, nose_top(x), atol=0.05 * MM)
-    assert tops[0] == pytest.approx(PARAMS.nose_tip_lowering, abs=0.05 * MM)
+    tip_drop = PARAMS.nose_tip_lowering + PARAMS.nose_tip_chamfer
+    assert tops[0] == pytest.approx(tip_drop, abs=0.05 * MM)
     assert tops[-1] == pytest.approx(0.0, abs=1e-12)
     tip_width = float(nose_width(np.array(X_TIP)))
     assert tip_width == pytest.approx(

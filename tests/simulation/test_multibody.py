@@ -34,8 +34,9 @@ def test_static_start_carries_the_weight_on_every_wheel(run):
 def test_right_wheel_hands_over_from_stock_rail_to_switch_rail(run):
     _, record = run
     x = np.asarray(record.x_front_m)
-    pair_q = np.asarray(record.pair_Q)[:, 1]  # axle 1 right: (switch rail, stock rail)
-    assert record.pair_rails[-1][2:4] == ("straight_switch_rail", "curved_stock_rail")
+    bodies = record.pair_rails[-1][2:4]  # axle 1 right: the stock rail keeps the front's slot
+    assert bodies == ("curved_stock_rail", "straight_switch_rail")
+    pair_q = np.asarray(record.pair_Q)[:, 1, ::-1]  # (switch rail, stock rail)
     both = (pair_q > 0.1 * STATIC_WHEEL_LOAD_N).all(axis=1)
     assert both.any()  # shared between the two bodies somewhere
     share = pair_q[:, 0] / pair_q.sum(axis=1)

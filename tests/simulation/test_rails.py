@@ -127,7 +127,7 @@ def test_at_most_two_bodies_and_offsets_continuous(through, diverging):
         for side in (LEFT, RIGHT):
             index, offset = rails.table(side).lookup(x)
             assert index.shape == (x.size, 2)
-            assert np.all(index[:, 0] >= 0)  # a body carries the wheel everywhere
+            assert np.all((index >= 0).any(axis=1))  # a body carries the wheel everywhere
             assert np.all(np.abs(offset) <= REACH_M + 1e-9)
             for body in range(len(rails.names)):
                 on = np.where(index == body, offset, np.nan).max(axis=1, initial=-np.inf)
@@ -145,10 +145,41 @@ def test_table_agrees_with_bodies_at(through, diverging):
             index, offset = table.lookup(x)
             for k, xk in enumerate(x):
                 bodies = rails.bodies_at(side, float(xk))
-                assert [table.names[i] for i in index[k] if i >= 0] == [b.name for b in bodies]
-                assert [b.slices_index for b in bodies] == [i for i in index[k] if i >= 0]
-                for j, b in enumerate(bodies):
-                    assert offset[k, j] == pytest.approx(b.offset_m, abs=CHORD)
+                slot = {int(i): j for j, i in enumerate(index[k]) if i >= 0}
+                assert sorted(slot) == sorted(b.slices_index for b in bodies)
+                for b in bodies:
+                    assert table.names[b.slices_index] == b.name
+                    assert offset[k, slot[b.slices_index]] == pytest.approx(b.offset_m, abs=CHORD)
+
+
+def test_slots_follow_the_running_lines(through, diverging):
+    """A body keeps its slot while in reach, and a welded successor takes its predecessor's
+    slot, so a co-running chain travels along each running line."""
+
+    def slot_of(rails: RouteRails, side: int, x: float, name: str) -> int:
+        index, _ = rails.table(side).lookup(np.array([x]))
+        return [rails.names[i] if i >= 0 else "" for i in index[0]].index(name)
+
+    # the front plain rail continues as the stock rail, the closure rail as the wing rail, the
+    # nose as the rail behind the crossing
+    for before, after, x in [
+        ("front_right_rail", "curved_stock_rail", 0.0),
+        ("straight_closure_rail", "through_wing_rail", 46.05),
+        ("crossing_rail", "through_rail_behind", 51.9),
+    ]:
+        assert slot_of(through, RIGHT, x - 0.01, before) == slot_of(through, RIGHT, x + 0.01, after)
+    # the switch rail enters the other slot and keeps it once the stock rail has left
+    s = slot_of(through, RIGHT, 1.0, "straight_switch_rail")
+    assert s != slot_of(through, RIGHT, 1.0, "curved_stock_rail")
+    assert slot_of(through, RIGHT, 15.0, "straight_switch_rail") == s
+    for rails in (through, diverging):
+        for side in (LEFT, RIGHT):
+            table = rails.table(side)
+            for k in range(1, table.x.size - 1):
+                for j in range(2):
+                    b = table.index[k, j]
+                    if b >= 0 and b in table.index[k - 1]:
+                        assert table.index[k - 1, j] == b, (rails.route, side, table.x[k])
 
 
 def test_diverging_route(diverging):
@@ -211,3 +242,50 @@ def test_plain_line_one_body_per_side():
         assert gauge_point(head) == pytest.approx(-0.5 * design.rail_head_width, abs=1e-9)
     with pytest.raises(InputError):
         RouteRails.build(build_plain_line(design), design, "diverging")
+
+
+@pytest.mark.parametrize(
+    ("route", "side", "wing"),
+    [("through", RIGHT, "through_wing_rail"), ("diverging", LEFT, "diverging_wing_rail")],
+)
+def test_wheel_rolls_from_the_wing_rail_onto_the_nose_without_losing_support(
+    through, diverging, route, side, wing
+):
+    """The wheel's rolling height over the crossing (the smallest gap to any body within reach,
+    S1002 on the design's sections, the wheelset centred or 4 mm off) never drops: the nose
+    takes the wheel behind its tip chamfer and within 0.25 m of the tip, where the flaring wing
+    rail still carries it,
+    after a descent of 1.5–3 mm, the kink of a nominal crossing. A design that lowers the nose
+    too far drops the wheel into free flight instead (module docstring of sc_profiles)."""
+    from turnout.contact.profiles import manchester_wheel
+    from turnout.contact.sliced_contact import SlicedContact
+
+    rails = through if route == "through" else diverging
+    layout = Layout()
+    tip = nose_curves(DESIGN, PARAMS).x_tip
+    x = np.arange(tip - 0.8, tip + 0.6, 0.01)
+    contact = {}
+    for shift in (-0.004, 0.0, 0.004):
+        gaps: dict[str, np.ndarray] = {}
+        for k, xk in enumerate(x):
+            for body in rails.bodies_at(side, float(xk)):
+                if body.name not in contact:
+                    contact[body.name] = SlicedContact(
+                        manchester_wheel(), rails.slices(body.name), layout,
+                        rail_offset=rails.rail_offset_m, half_range=0.2,
+                    )  # fmt: skip
+                dy = layout.wheel_offset - rails.rail_offset_m - body.offset_m + shift
+                sep = contact[body.name].direct(float(xk), dy)[:, 0].min()
+                gaps.setdefault(body.name, np.full(x.size, np.inf))[k] = sep
+        height = np.min(list(gaps.values()), axis=0)  # the wheel's descent [m]
+        assert np.all(np.isfinite(height)), shift
+        step = np.diff(height)  # per cm; > 0: the wheel falls
+        assert step.max() < 0.1 * MM_PER_CM, shift  # no drop: at most 10 mrad down
+        assert -step.min() < 0.35 * MM_PER_CM, shift  # rises on the nose below 35 mrad
+        on_nose = np.nonzero(gaps["crossing_rail"] <= gaps[wing])[0][0]
+        assert tip + PARAMS.nose_tip_chamfer_length - 0.01 <= x[on_nose] <= tip + 0.25, shift
+        assert np.isfinite(gaps[wing][on_nose])  # the wing still carries there
+        assert 1.5e-3 <= height.max() - height.min() <= 3.0e-3, shift
+
+
+MM_PER_CM = 1e-3  # 0.1 mm per 1 cm step is a slope of 10 mrad

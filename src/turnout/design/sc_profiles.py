@@ -124,12 +124,25 @@ class ScProfiles:
             (x_h). Assumed 50 mm: load transfer from the stock rail completes where the switch
             rail head is about 50 mm wide (typical 60E1A1 design; AREMA planes the top up to
             about the head separation, i.e. the full 72 mm width).
-        nose_tip_lowering: crossing nose top below the running level at the nose tip. Assumed
-            20 mm, at the design's tip width (≈ 12 mm with ``nose_offset`` 0.2 m), so that the
-            wheel stays on the wing rail until the nose is wide enough to carry it.
-        nose_full_height_width: nose width at which the nose reaches full height. Assumed 50 mm
-            (the wheel transfer from the wing rail to the nose ends at a 40–50 mm wide nose in
-            typical fixed 1:15 crossings).
+        nose_tip_lowering: depth of the crossing nose's top planing below the running level at
+            the nose tip (the design's tip is ≈ 12 mm wide with ``nose_offset`` 0.2 m), falling
+            to 0 where the nose is ``nose_full_height_width`` wide. Assumed 5 mm and 50 mm,
+            chosen so that the nose takes the wheel over from the wing rail while the wing rail
+            still carries it, with a shallow kink. An S1002 wheel rolling on the flaring wing
+            rail moves its contact towards its outer tread and descends ≈ 2.3 mm until the
+            wing rail's gauge corner leaves the tread at a nose width of ≈ 30 mm; a nose still
+            lower there drops the wheel onto it (20 mm at the tip, full height at 50 mm width:
+            free flight and an 0.8 MN impact), and a steep planing (8 mm over 0.3 m) gives a
+            40 mrad kink. With the defaults the centred wheel moves onto the nose ≈ 0.16 m
+            behind the tip (a 22 mm wide nose) after a ≈ 2.4 mm descent, a kink of ≈ 10 mrad
+            (``tests/simulation/test_rails.py``). The measured-design UK crossing
+            (``uk_crossing.slcs``, 1:9.25) has its nose ~4.4 mm below the running level just
+            behind the tip chamfer and ~2 mm at 30 mm width, with the wing rails raised 3.35 mm.
+        nose_full_height_width: nose width at which the planing ends (see ``nose_tip_lowering``).
+        nose_tip_chamfer: extra lowering of the nose at its tip [m], falling linearly to 0 over
+            ``nose_tip_chamfer_length``, so that the fragile tip carries no wheel. Assumed 8 mm
+            over 40 mm: the UK crossing's tip lies 12.2 mm low and 4.4 mm within 25 mm at 1:9.25
+            (40 mm at this turnout's 1:16.3).
         transition: shape of the lowering curves between their ends, ``cosine`` (zero slope at
             both ends, the default) or ``linear`` (a constant top planing slope).
         wing_rail_raise: wing rail top above the running level over the transfer zone. Default
@@ -155,8 +168,10 @@ class ScProfiles:
     switch_toe_width: float = 0.00635
     switch_toe_lowering: float = 0.023
     switch_full_height_width: float = 0.050
-    nose_tip_lowering: float = 0.020
+    nose_tip_lowering: float = 0.005
     nose_full_height_width: float = 0.050
+    nose_tip_chamfer: float = 0.008
+    nose_tip_chamfer_length: float = 0.04
     transition: str = "cosine"
     wing_rail_raise: float = 0.0
     wing_raise_ramp: float = 0.5
@@ -181,6 +196,8 @@ class ScProfiles:
         for name in (
             "switch_toe_lowering",
             "nose_tip_lowering",
+            "nose_tip_chamfer",
+            "nose_tip_chamfer_length",
             "wing_rail_raise",
             "check_rail_raise",
         ):
@@ -311,6 +328,8 @@ class NoseCurves:
     tip_lowering: float
     full_width: float
     transition: str
+    chamfer: float = 0.0  # extra lowering at the tip [m], falling linearly to 0 …
+    chamfer_length: float = 0.0  # … over this length behind the tip [m]
 
     @property
     def x_width(self) -> float:
@@ -322,8 +341,11 @@ class NoseCurves:
         return np.clip(y - self.gauge_line, 0.0, self.full_width)
 
     def lowering(self, x: FloatArray) -> FloatArray:
-        s = (np.asarray(x) - self.x_tip) / (self.x_height - self.x_tip)
-        return self.tip_lowering * _ramp(s, self.transition)
+        behind = np.asarray(x) - self.x_tip
+        planing = self.tip_lowering * _ramp(behind / (self.x_height - self.x_tip), self.transition)
+        if self.chamfer_length <= 0.0:
+            return planing
+        return planing + self.chamfer * np.clip(1.0 - behind / self.chamfer_length, 0.0, 1.0)
 
 
 def switch_curves(design: TurnoutDesign, params: ScProfiles, body: str) -> SwitchCurves:
@@ -375,6 +397,8 @@ def nose_curves(design: TurnoutDesign, params: ScProfiles) -> NoseCurves:
         params.nose_tip_lowering,
         full,
         params.transition,
+        params.nose_tip_chamfer,
+        params.nose_tip_chamfer_length,
     )
 
 
@@ -581,7 +605,7 @@ def sc_slices(design: TurnoutDesign, params: ScProfiles | None = None) -> dict[s
                 max(start, nose.x_tip),
                 end,
                 max(nose.x_width, nose.x_height),
-                [nose.x_width, nose.x_height],
+                [nose.x_width, nose.x_height, nose.x_tip + nose.chamfer_length],
                 [nose.width, functools.partial(nose_top, head, nose)],
                 make_nose,
                 params.tolerance,

@@ -1,14 +1,17 @@
-"""Wheel–rail forces of a coupled run against the wheel's position (the paper's Figs 8–9)."""
+"""Wheel–rail forces and rail displacement of coupled runs against the wheel's position (the
+paper's Figs 8–10, 13–15; per rail body: :mod:`turnout.plots.body_forces`)."""
 
 from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import xarray as xr
 
 from turnout.plots._common import new_figure, save_png
+from turnout.plots._scale import Curve, apply_robust_limits
 
 
 def plot_wheel_rail_forces(
@@ -64,14 +67,15 @@ def plot_rail_displacement(
     ``axle`` against position, one line per run (the paper's Figs 10, 13, 14)."""
     figure = new_figure((8.5, 6.5))
     vertical, lateral = figure.subplots(2, 1, sharex=True)
-    for label, ds in runs.items():
+    for i, (label, ds) in enumerate(runs.items()):
         for side, style in (("left", "--"), ("right", "-")):
             wheel = f"axle{axle}_{side}"
             x, keep = _within(ds["wheel_x"].sel(wheel=wheel).values, xlim)
             u = ds["rail_displacement"].sel(wheel=wheel)
             uz = 1e3 * u.sel(direction="z").values[keep]
-            vertical.plot(x, uz, style, lw=1.0, label=f"{label} {side}")
-            lateral.plot(x, 1e3 * u.sel(direction="y").values[keep], style, lw=1.0)
+            line: dict[str, Any] = {"color": f"C{i % 10}", "lw": 1.0}
+            vertical.plot(x, uz, style, label=f"{label} {side}", **line)
+            lateral.plot(x, 1e3 * u.sel(direction="y").values[keep], style, **line)
     vertical.set_ylabel("vertical rail displacement [mm]\n(z down)")
     lateral.set_ylabel("lateral rail displacement [mm]\n(y right)")
     lateral.set_xlabel(f"position of axle {axle} along the track [m]")
@@ -82,4 +86,41 @@ def plot_rail_displacement(
     vertical.set_title(title or f"rail displacement under axle {axle}")
     if xlim is not None:
         vertical.set_xlim(*xlim)
+    return save_png(figure, path)
+
+
+def plot_wheel_force(
+    runs: Mapping[str, xr.Dataset],
+    path: str | Path,
+    *,
+    wheel: str,
+    title: str = "",
+    xlim: tuple[float, float] | None = None,
+    reference: tuple[str, xr.Dataset] | None = None,
+) -> Path:
+    """Q [kN] of one ``wheel`` against its model x [m], one line per run (label → dataset;
+    the paper's Fig 15: one per modal cut-off), and a ``reference`` run (label, dataset) in
+    thin black; ``xlim`` [m] restricts the drawn stretch; a rare spike is left off the axes and
+    named in a note."""
+    figure = new_figure((8.5, 4.5))
+    axes = figure.subplots()
+    drawn = [*runs.items(), *([reference] if reference is not None else [])]
+    curves: list[Curve] = []
+    for i, (label, ds) in enumerate(drawn):
+        x, keep = _within(ds["wheel_x"].sel(wheel=wheel).values, xlim)
+        q = 1e-3 * ds["Q"].sel(wheel=wheel).values[keep]
+        is_reference = reference is not None and i == len(drawn) - 1
+        line: dict[str, Any] = (
+            {"color": "k", "lw": 0.7} if is_reference else {"color": f"C{i % 10}", "lw": 1.0}
+        )
+        axes.plot(x, q, "-", label=label, **line)
+        curves.append((label, x, q))
+    apply_robust_limits([(axes, curves)], "kN")
+    axes.set_ylabel(f"Q of {wheel.replace('_', ' ')} wheel [kN]")
+    axes.set_xlabel("x of the wheel from the switch toe [m]")
+    axes.legend(fontsize=7, ncol=2)
+    axes.grid(alpha=0.3)
+    axes.set_title(title or f"Q of {wheel}")
+    if xlim is not None:
+        axes.set_xlim(*xlim)
     return save_png(figure, path)

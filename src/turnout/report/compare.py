@@ -12,6 +12,7 @@ side.
 from __future__ import annotations
 
 import os
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -90,14 +91,17 @@ def plan(
 
 
 def run_task(task: Task) -> dict[str, Any]:
-    """Run one task (on a Dask worker or here) and write its netCDF; returns its summary."""
+    """Run one task (on a Dask worker or here) and write its netCDF; returns its summary
+    (``wall_s``: wall time of the time stepping [s], like ``cpu_s`` without the build)."""
     from turnout.results.netcdf import write_dataset
     from turnout.results.simulation import simulation_dataset
     from turnout.simulation.run import Runner, build_simulation
 
     sim = build_simulation(task.case)
     try:
+        start = time.perf_counter()
         record = Runner(sim).run()
+        wall_s = time.perf_counter() - start
     finally:
         getattr(sim.track, "close", lambda: None)()
     extra = {"n_track_dofs": sim.model.dofs.n_dofs, "label": task.label, "route": task.route}
@@ -113,6 +117,7 @@ def run_task(task: Task) -> dict[str, Any]:
         "cpu_s": record.cpu_s,
         "cpu_s_per_simulated_s": float(ds.attrs["cpu_s_per_simulated_s"]),
         "n_track_dofs": sim.model.dofs.n_dofs,
+        "wall_s": wall_s,
     }
 
 

@@ -1,15 +1,14 @@
 """The comparison report: figures, agreement in numbers, computational effort (HTML, offline).
 
 ``results/report.html`` references its PNG figures beside it by relative path and carries no
-scripts or remote resources, so the folder can be copied and read anywhere.
+scripts or remote resources, so the folder can be copied and read (and printed) anywhere. The
+numbers are also written to ``agreement.json`` (see :mod:`turnout.report.agreement`).
 """
 
 from __future__ import annotations
 
 import html
 import json
-import os
-import platform
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -18,142 +17,185 @@ import numpy as np
 import xarray as xr
 
 from turnout.atomic import write_text
-from turnout.plots.forces import plot_rail_displacement, plot_wheel_rail_forces
+from turnout.plots.body_forces import plot_forces_per_body
+from turnout.plots.forces import plot_rail_displacement, plot_wheel_force
+from turnout.report.agreement import CROSSING_WHEEL, comparison_numbers
+from turnout.report.effort import EFFORT_HEADER, effort_rows, machine, total_wall_s
+from turnout.report.peaks import NOSE_TIP_X_M
+from turnout.report.tables import html_table, peaks_table, rms_table, targets_table
 from turnout.results.netcdf import read_dataset
 
 PANELS = {"switch panel": (0.0, 25.0), "crossing panel": (40.0, 55.0)}
-"""Stretches of the through route compared [m from the switch toe] (the paper's panels)."""
+"""Stretches of the turnout compared [m of model x from the switch toe] (the paper's panels)."""
+
+Figure = tuple[str, str]
+"""(caption, PNG file name beside the report)."""
 
 
-def _panel(ds: xr.Dataset, wheel: str, span: tuple[float, float]) -> tuple[np.ndarray, ...]:
-    x = ds["wheel_x"].sel(wheel=wheel).values
-    inside = (x >= span[0]) & (x <= span[1])
-    return x[inside], ds["Q"].sel(wheel=wheel).values[inside]
+def group_runs(
+    summaries: Sequence[Mapping[str, Any]], data: Mapping[str, xr.Dataset]
+) -> tuple[dict[str, dict[str, xr.Dataset]], dict[str, dict[float, xr.Dataset]]]:
+    """The runs (``data``: label → dataset) per route: formulation → dataset, and the modal
+    cut-off study: cut-off [Hz] → dataset (routes in the order of ``summaries``)."""
+    routes: dict[str, dict[str, xr.Dataset]] = {}
+    cutoffs: dict[str, dict[float, xr.Dataset]] = {}
+    for s in summaries:
+        routes.setdefault(s["route"], {})
+        cutoffs.setdefault(s["route"], {})
+        if s["cutoff_hz"] is None:
+            routes[s["route"]][s["formulation"]] = data[s["label"]]
+        else:
+            cutoffs[s["route"]][float(s["cutoff_hz"])] = data[s["label"]]
+    return routes, cutoffs
 
 
-def agreement(
-    runs: Mapping[str, xr.Dataset], panels: Mapping[str, tuple[float, float]]
-) -> dict[str, Any]:
-    """Peak Q of the leading wheels per panel and formulation, and the RMS difference of Q to
-    ``fe`` (interpolated on fe's positions) per panel, relative to fe's static wheel load."""
-    out: dict[str, Any] = {}
-    reference = runs.get("fe")
-    for label, ds in runs.items():
-        entry: dict[str, Any] = {}
-        for name, span in panels.items():
-            figures: dict[str, float | None] = {}
-            for wheel in ("axle1_left", "axle1_right"):
-                x, q = _panel(ds, wheel, span)
-                figures[f"peak_Q_{wheel}_N"] = float(q.max()) if q.size else None
-                if reference is not None and label != "fe" and q.size:
-                    xr_, qr = _panel(reference, wheel, span)
-                    if xr_.size > 1:
-                        diff = np.interp(xr_, x, q) - qr
-                        static = float(reference["Q"].isel(time=0).mean())
-                        figures[f"rms_dQ_{wheel}_rel"] = float(np.sqrt(np.mean(diff**2)) / static)
-            entry[name] = figures
-        out[label] = entry
-    return out
-
-
-def _span(runs: Mapping[str, xr.Dataset], span: tuple[float, float]) -> tuple[float, float] | None:
-    """``span`` if the runs reach it, else None (the whole run is drawn)."""
+def reached_span(
+    runs: Mapping[str, xr.Dataset], span: tuple[float, float]
+) -> tuple[float, float] | None:
+    """``span`` [m] if the leading wheels of all ``runs`` reach it, else None (the whole run is
+    drawn: a short plain-line run lies outside the turnout's panels)."""
     x = np.concatenate([ds["wheel_x"].sel(wheel="axle1_right").values for ds in runs.values()])
     return span if x.min() <= span[0] and x.max() >= span[1] else None
 
 
-def write_report(summaries: Sequence[Mapping[str, Any]], out: Path) -> Path:
-    """Figures, ``agreement.json`` and ``report.html`` in ``out`` from the runs' summaries."""
+def route_figures(route: str, runs: Mapping[str, xr.Dataset], out: Path) -> list[Figure]:
+    """Per panel: Q and Y per rail body (Figs 8, 9 / 11, 12) and the rail displacement
+    (Figs 10, 13, 14) of the leading wheelset; one figure of the whole run where the runs do
+    not reach the panels."""
+    figures: list[Figure] = []
+    for name, span in PANELS.items():
+        limits = reached_span(runs, span)
+        stem = f"{route}_{name.split()[0]}"
+        where = name if limits is not None else "whole run"
+        figs = "8, 9" if name.startswith("switch") else "11, 12"
+        plot_forces_per_body(
+            runs, out / f"{stem}_forces.png", xlim=limits,
+            title=f"{route} route, {where}: Q and Y per rail body, leading wheelset",
+        )  # fmt: skip
+        plot_rail_displacement(
+            runs, out / f"{stem}_rail_displacement.png", xlim=limits,
+            title=f"{route} route, {where}: rail displacement under the leading wheelset",
+        )  # fmt: skip
+        figures += [
+            (f"{route} route, {where}: Q and Y per rail body (Figs {figs})", f"{stem}_forces.png"),
+            (f"{route} route, {where}: rail displacement (Figs 10, 13, 14)",
+             f"{stem}_rail_displacement.png"),
+        ]  # fmt: skip
+        if limits is None:
+            break
+    return figures
+
+
+def cutoff_figure(
+    route: str, by_cutoff: Mapping[float, xr.Dataset], fe: xr.Dataset | None, out: Path
+) -> Figure:
+    """Q of the wheel crossing the nose in the crossing panel for each modal cut-off, with fe
+    in thin black where it was run (Fig 15)."""
+    runs = {f"modal, {c:g} Hz": ds for c, ds in sorted(by_cutoff.items())}
+    wheel = CROSSING_WHEEL.get(route, "axle1_right")
+    limits = reached_span(runs, PANELS["crossing panel"])
+    plot_wheel_force(
+        runs, out / f"{route}_cutoff_forces.png", wheel=wheel, xlim=limits,
+        reference=None if fe is None else ("fe", fe),
+        title=f"{route} route: Q of {wheel} for each modal cut-off (Fig 15)",
+    )  # fmt: skip
+    return (
+        f"{route} route: Q of {wheel} for each modal cut-off (Fig 15)",
+        f"{route}_cutoff_forces.png",
+    )
+
+
+def write_report(
+    summaries: Sequence[Mapping[str, Any]],
+    out: Path,
+    *,
+    wall_s: float | None = None,
+    nose_tip_x_m: float = NOSE_TIP_X_M,
+) -> Path:
+    """Figures, ``agreement.json`` and ``report.html`` in ``out`` from the runs' summaries
+    (:func:`turnout.report.compare.run_task`); ``wall_s`` the comparison's wall time [s] where
+    known; ``nose_tip_x_m`` [m] where the crossing peaks are looked for."""
     out.mkdir(parents=True, exist_ok=True)
     data = {s["label"]: read_dataset(s["output"]) for s in summaries}
-    figures: list[tuple[str, str]] = []
-    numbers: dict[str, Any] = {}
-    for route in dict.fromkeys(s["route"] for s in summaries):
-        runs = {
-            s["formulation"]: data[s["label"]]
-            for s in summaries
-            if s["route"] == route and s["cutoff_hz"] is None
-        }
-        for name, span in PANELS.items():
-            limits = _span(runs, span)
-            stem = f"{route}_{name.split()[0]}"
-            where = name if limits is not None else "whole run"
-            plot_wheel_rail_forces(
-                runs, out / f"{stem}_forces.png", xlim=limits,
-                title=f"{route} route, {where}: Q and Y of the leading wheelset",
-            )  # fmt: skip
-            plot_rail_displacement(
-                runs, out / f"{stem}_rail_displacement.png", xlim=limits,
-                title=f"{route} route, {where}: rail displacement under the leading wheelset",
-            )  # fmt: skip
-            figures += [
-                (f"{route} route, {where}: Q and Y (Figs 8, 9, 11, 12)", f"{stem}_forces.png"),
-                (f"{route} route, {where}: rail displacement (Figs 10, 13, 14)",
-                 f"{stem}_rail_displacement.png"),
-            ]  # fmt: skip
-            if limits is None:
-                break
-        numbers[route] = agreement(runs, PANELS)
-        cut = {
-            f"{s['cutoff_hz']:g} Hz": data[s["label"]]
-            for s in summaries
-            if s["route"] == route and s["cutoff_hz"] is not None
-        }
-        if cut:
-            limits = _span(cut, PANELS["crossing panel"])
-            plot_wheel_rail_forces(
-                cut, out / f"{route}_cutoff_forces.png", xlim=limits,
-                title=f"{route} route: modal cut-off study (Fig 15)",
-            )  # fmt: skip
-            figures.append((f"{route} route: Q for each modal cut-off (Fig 15)",
-                            f"{route}_cutoff_forces.png"))  # fmt: skip
-            numbers[f"{route} cut-off study"] = agreement(cut, PANELS)
+    routes, cutoffs = group_runs(summaries, data)
+    figures: list[Figure] = []
+    for route, runs in routes.items():
+        if runs:
+            figures += route_figures(route, runs, out)
+        if cutoffs[route]:
+            figures.append(cutoff_figure(route, cutoffs[route], runs.get("fe"), out))
+    numbers = comparison_numbers(routes, cutoffs, PANELS, nose_tip_x_m=nose_tip_x_m)
     write_text(json.dumps(numbers, indent=2, sort_keys=True) + "\n", out / "agreement.json")
-    write_text(_html(summaries, figures, numbers), out / "report.html")
+    write_text(page(summaries, figures, numbers, wall_s), out / "report.html")
     return out / "report.html"
 
 
-def _machine() -> str:
-    return (
-        f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, {platform.system()}"
-    )
+STYLE = """body{font-family:sans-serif;max-width:72em;margin:auto;padding:0 1em}
+img{max-width:100%}figure{margin:1em 0;break-inside:avoid}
+table{border-collapse:collapse;margin:.5em 0;font-size:90%;break-inside:avoid}
+td,th{border:1px solid #999;padding:.2em .5em;text-align:left}
+tr.missed td{background:#fdd;font-weight:bold}tr.met td{background:#dfd}tr.none td{color:#555}"""
 
 
-def _html(
+def _wall_text(summaries: Sequence[Mapping[str, Any]], wall_s: float | None) -> str:
+    parts = []
+    if wall_s is not None:
+        parts.append(f"Wall time of the whole comparison: {wall_s:.1f} s.")
+    total = total_wall_s(summaries)
+    if total is not None:
+        parts.append(f"Sum of the runs' wall times: {total:.1f} s.")
+    return f"<p>{' '.join(parts)}</p>" if parts else ""
+
+
+def _agreement_html(numbers: Mapping[str, Any]) -> str:
+    settings = numbers["settings"]
+    lo, hi = settings["crossing_window_m"]
+    parts = [
+        "<p>P1: maximum of the unfiltered Q of the wheel crossing the nose "
+        f"({html.escape(', '.join(f'{r}: {w}' for r, w in settings['crossing_wheel'].items()))})"
+        f" for x in [{lo:.2f}, {hi:.2f}] m (nose tip at {settings['nose_tip_x_m']:.2f} m). "
+        f"P2: maximum in the same stretch of Q low-pass filtered "
+        f"({html.escape(settings['P2_lowpass'])}). Switch peak: maximum Q of the same wheel "
+        "over the switch panel. Differences relative to fe; RMS differences of Q to fe "
+        "(interpolated on fe's positions) relative to fe's static wheel load.</p>",
+        "<h3>Targets</h3>",
+        targets_table(numbers["targets"]) if numbers["targets"] else "<p>No targets apply.</p>",
+    ]
+    panels = list(settings["panels_m"])
+    for group, entries in numbers.items():
+        if group in ("targets", "settings") or not entries:
+            continue
+        parts += [f"<h3>{html.escape(group)}: peaks of Q</h3>", peaks_table(entries)]
+        parts += [f"<h3>{html.escape(group)}: per panel</h3>", rms_table(entries, panels)]
+    return "\n".join(parts)
+
+
+def page(
     summaries: Sequence[Mapping[str, Any]],
-    figures: Sequence[tuple[str, str]],
+    figures: Sequence[Figure],
     numbers: Mapping[str, Any],
+    wall_s: float | None = None,
 ) -> str:
-    rows = "\n".join(
-        f"<tr><td>{html.escape(s['label'])}</td><td>{s['formulation']}</td>"
-        f"<td>{s['n_track_dofs']}</td><td>{s['cpu_s_per_simulated_s']:.1f}</td>"
-        f"<td>{s['cpu_s']:.1f}</td><td>{'yes' if s['complete'] else 'no'}</td></tr>"
-        for s in summaries
-    )
+    """The report's HTML: effort, agreement, figures (by relative path), no scripts."""
     images = "\n".join(
         f'<figure><img src="{html.escape(path)}" alt="{html.escape(caption)}">'
         f"<figcaption>{html.escape(caption)}</figcaption></figure>"
         for caption, path in figures
     )
-    agreement_text = html.escape(json.dumps(numbers, indent=2, sort_keys=True))
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>turnout compare</title>
-<style>body{{font-family:sans-serif;max-width:60em;margin:auto}}img{{max-width:100%}}
-table{{border-collapse:collapse}}td,th{{border:1px solid #999;padding:.2em .6em}}</style>
+<style>{STYLE}</style>
 </head><body>
 <h1>Track formulations side by side</h1>
-<p>The Manchester Benchmark passenger vehicle, the same contact and the same machine for every
-track formulation ({html.escape(_machine())}).</p>
+<p>The Manchester Benchmark passenger vehicle and the same contact for every track formulation.
+Machine that wrote this report: {html.escape(machine())}.</p>
 <h2>Computational effort (Table 3)</h2>
-<table><tr><th>run</th><th>formulation</th><th>track dofs</th><th>CPU s per simulated s</th>
-<th>CPU s</th><th>complete</th></tr>
-{rows}
-</table>
+{html_table(EFFORT_HEADER, effort_rows(summaries))}
+{_wall_text(summaries, wall_s)}
+<h2>Agreement</h2>
+{_agreement_html(numbers)}
+<p>All numbers are also in agreement.json.</p>
 <h2>Figures</h2>
 {images}
-<h2>Agreement</h2>
-<p>Peak Q of the leading wheels per panel, and the RMS difference of Q to fe relative to the
-static wheel load (also in agreement.json).</p>
-<pre>{agreement_text}</pre>
 </body></html>
 """

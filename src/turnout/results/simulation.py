@@ -3,8 +3,9 @@
 Dims: ``time`` (recorded steps), ``wheel`` (axle1_left, axle1_right, … axle4_right),
 ``contact`` (tread, flange: the two contact candidates of a wheel), ``creepage`` (xi_x, xi_y,
 spin), ``direction`` (y, z) and ``dof`` (the vehicle's 35 dofs). Coordinates on time: the
-leading axle's position ``x_front`` [m]; per wheel its position ``wheel_x`` [m] and the rail
-body carrying it. Units in each variable's ``units`` attribute, signs in ``description``.
+leading axle's arc length ``x_front`` [m] along the route from the switch toe; per wheel its
+arc length ``wheel_s`` and model abscissa ``wheel_x`` [m] (they differ on the diverging route's
+curve) and the rail body carrying it. Units in each variable's ``units`` attribute, signs in ``description``.
 """
 
 from __future__ import annotations
@@ -29,6 +30,8 @@ def simulation_dataset(
     t = np.asarray(record.time_s, dtype=float)
     x_front = np.asarray(record.x_front_m, dtype=float)
     offsets = np.repeat(np.asarray(axle_offsets, dtype=float), 2)
+    wheel_s = x_front[:, None] + offsets[None, :]
+    wheel_x = np.asarray(record.wheel_x, dtype=float) if record.wheel_x else wheel_s
     rail_names = sorted({name for rails in record.rails for name in rails})
     rail_index = np.array([[rail_names.index(n) for n in rails] for rails in record.rails])
 
@@ -69,7 +72,8 @@ def simulation_dataset(
             "time": ("time", t, {"units": "s"}),
             "x_front": ("time", x_front, {"units": "m", "description": "leading axle"}),
             "wheel": ("wheel", list(WHEELS)),
-            "wheel_x": (tw, x_front[:, None] + offsets[None, :], {"units": "m"}),
+            "wheel_x": (tw, wheel_x, {"units": "m", "description": "model x of the wheel"}),
+            "wheel_s": (tw, wheel_s, {"units": "m", "description": "arc length along the route"}),
             "contact": ("contact", ["tread", "flange"]),
             "creepage": ("creepage", ["xi_x", "xi_y", "spin"]),
             "direction": ("direction", ["y", "z"]),
@@ -97,6 +101,7 @@ def simulation_dataset(
         "case": json.dumps(case.to_dict(), sort_keys=True, default=str),
         "case_file": case.source,
         "formulation": case.formulation,
+        "route": case.route,
         "speed_kmh": case.speed_kmh,
         "dt_s": case.dt_s,
         "rail_bodies": json.dumps(rail_names),

@@ -7,9 +7,11 @@
     [track]
     model = "plain-line"           # plain-line | turnout | design .toml | Abaqus .inp
     set = { length = 90.0 }        # design overrides
+    route = "through"              # through | diverging (turnout; facing move)
     formulation = "fe"             # fe | cosim | modal | modal-complex | corunning
     options = { cutoff_hz = 2000.0 }
     geometry = { radius = 760.0, cant = 0.05, transition_length = 20.0, tangent_length = 0.0 }
+                                   # on the diverging route the turnout's curve by default
 
     [[track.irregularity]]
     kind = "cosine-dip"            # cosine-dip | dipped-joint
@@ -50,6 +52,7 @@ from turnout.errors import InputError
 from turnout.validation import require_choice, require_positive, require_positive_int
 
 FORMULATION_NAMES = ("fe", "cosim", "modal", "modal-complex", "corunning")
+ROUTE_NAMES = ("through", "diverging")
 IRREGULARITY_KINDS = ("cosine-dip", "dipped-joint")
 MAX_SPEED_KMH = 400.0
 DT_RANGE_S = (1e-7, 1e-4)
@@ -87,6 +90,7 @@ class Case:
     vehicle_set: dict[str, Any] = field(default_factory=dict)
     model: str = "plain-line"
     model_set: dict[str, Any] = field(default_factory=lambda: {"length": 90.0})
+    route: str = "through"
     formulation: str = "fe"
     options: dict[str, Any] = field(default_factory=dict)
     geometry: dict[str, float] = field(default_factory=dict)
@@ -105,6 +109,7 @@ class Case:
 
     def __post_init__(self) -> None:
         require_choice("track.formulation", self.formulation, FORMULATION_NAMES)
+        require_choice("track.route", self.route, ROUTE_NAMES)
         speed = require_positive("run.speed_kmh", self.speed_kmh)
         if speed > MAX_SPEED_KMH:
             raise InputError("run.speed_kmh", self.speed_kmh, f"0 < speed ≤ {MAX_SPEED_KMH} km/h")
@@ -146,6 +151,7 @@ _TABLES: dict[str, dict[str, str]] = {
     "track": {
         "model": "model",
         "set": "model_set",
+        "route": "route",
         "formulation": "formulation",
         "options": "options",
         "geometry": "geometry",

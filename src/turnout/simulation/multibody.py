@@ -1,7 +1,7 @@
 """Multi-body wheel–rail contact for the coupled run on a turnout (compiled part and tables).
 
-Each wheel has two *slots* (pairs): slot 0 its primary rail body, slot 1 a second body within
-reach (:class:`~turnout.simulation.rails.SideTable`), pair p = 2·wheel + slot. A pair's contact
+Each wheel has two *slots* (pairs), each holding a rail body within reach or none
+(:class:`~turnout.simulation.rails.SideTable`), pair p = 2·wheel + slot. A pair's contact
 is that of :func:`~turnout.contact.sliced_contact.sliced_wheel_contact` on its body's varying
 cross-section: per pair a *window* holds the contact tables of the two slices around its x,
 copied when the pair enters another slice interval (or another body), so the compiled solve

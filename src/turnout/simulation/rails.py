@@ -9,6 +9,9 @@ from :func:`~turnout.design.sc_profiles.sc_slices`).
 
 Frames
 ------
+The vehicle moves by arc length s along the route's centre line (s = 0 at the switch toe);
+:meth:`RouteRails.wheel_x` gives the wheel's ``x`` on its side's rail line (on the diverging
+route ρ sin(s/R), ρ = R ∓ e that rail line's radius; s itself on the through route).
 ``x`` is the model's abscissa (the through-route abscissa, as :mod:`turnout.design.sc_profiles`
 uses it on both routes) of the route's rail line on the wheel's side. The route's *nominal* rail
 profile origin on side σ (σ = −1 left, +1 right; ``side`` index 0 left, 1 right) is the route's
@@ -29,13 +32,24 @@ u_y`` (:func:`rail_dy`; the rail state is a displacement in TRACK axes, see ``po
 Reach
 -----
 A body is within reach of a wheel where ``|offset_m| <= reach_m`` (default :data:`REACH_M`,
-75 mm). The S1002 wheel spans side-local η ≈ −72 mm (flange back) to +63 mm (outer rim) about
+110 mm). The S1002 wheel spans side-local η ≈ −72 mm (flange back) to +63 mm (outer rim) about
 the route's rail origin (its origin is 70 mm from the flange back, 2.5 mm inside the rail
-origin), ±10 mm more with the flangeway play; a 72 mm head centred at |offset| <= 75 mm has its
-gauge corner (offset − 36 mm) under the tread, where the tread can reach it. Beyond, a head on
-the field side lies outside the wheel, and one on the gauge side (the other flank of a
-flangeway, 112 mm away for the 40 mm flangeway) is only touched by a flange back, which the check
-rail on the other wheel prevents. The band keeps at most two bodies per wheel on this turnout.
+origin), ±10 mm more with the flangeway play. A 72 mm head centred at ``offset`` on the field
+side has its gauge corner at offset − 36 mm, under the outer tread up to offset ≈ 63 + 10 + 36
+mm: a wing rail flaring away from the wheel still carries it there while the crossing nose rises
+(cutting it off at 75 mm dropped the wheel onto a nose still ~8 mm low). Bodies that leave a
+route leave towards its field side; one on the gauge side (the other flank of a flangeway, 112
+mm away for the 40 mm flangeway) is only touched by a flange back, which the check rail on the
+other wheel prevents. The band keeps at most two bodies per wheel on this turnout.
+
+Slots
+-----
+:meth:`RouteRails.table` gives each wheel two *slots*. A body keeps its slot for as long as it
+is within reach, and a body that enters takes the slot of one that has just left, preferring
+the one it is welded to (sharing the end node): the stock rail after the front plain line, the
+rail behind the crossing after the nose. So the same slot follows a running line through the
+turnout, as the co-running track needs (its chain travels with the slot), and either slot may
+be the empty one.
 
 Bodies per route (facing move)
 ------------------------------
@@ -46,7 +60,7 @@ nose tip (no running surface before it). ``crossing_rail`` profiles are in the t
 right-side axes; for the diverging route's left wheel the V nose is used as it is: it is
 symmetric about its mid-line and its other flank is the diverging gauge line, so in the
 diverging left wheel's axes the same profile data lie with their origin on the diverging rail
-line (offset 0). The *primary* body (first in the list) is the running body (not a check rail)
+line (offset 0). The *primary* body (first in :meth:`RouteRails.bodies_at`) is the running body (not a check rail)
 with the smallest ``|offset_m|``, ties going to the body of the route's own side of
 :data:`~turnout.design.sc_profiles.BODY_SIDES`: the route line's body (switch rail at the toe,
 crossing rail from the nose tip, the wing rail between the throat and the nose tip).
@@ -71,7 +85,7 @@ from turnout.validation import require_choice, require_positive
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
-REACH_M = 0.075
+REACH_M = 0.110
 """Half-width of the band around the route's rail line where a body is within reach [m]."""
 
 MAX_BODIES = 2
@@ -100,8 +114,8 @@ class BodyAt:
 class SideTable:
     """Bodies within reach of one wheel side, piecewise constant in x, for a time loop.
 
-    Interval k is ``x[k] <= x < x[k + 1]``; its slots j = 0 (primary), 1 hold the body index
-    ``index[k, j]`` into ``names`` (−1: none) whose offset [m] is linear from ``offset_start[k,
+    Interval k is ``x[k] <= x < x[k + 1]``; its slots j = 0, 1 (module docstring) hold the body
+    index ``index[k, j]`` into ``names`` (−1: none; at least one slot holds a body) whose offset [m] is linear from ``offset_start[k,
     j]`` at ``x[k]`` to ``offset_end[k, j]`` at ``x[k + 1]``. Outside ``x[0] … x[-1]`` no body.
     """
 
@@ -123,7 +137,7 @@ class SideTable:
         return index, np.where(index >= 0, offset, 0.0)
 
     def segment_names(self, k: int) -> list[str]:
-        """Names of the bodies of interval ``k``, primary first."""
+        """Names of the bodies of interval ``k``, by slot."""
         return [self.names[i] for i in self.index[k] if i >= 0]
 
 
@@ -139,6 +153,7 @@ class _Line:
     check: bool
     own_side: bool  # the body's profiles use this route's side-local axes
     mirrored: bool = False
+    ends: tuple[int, int] = (-1, -1)  # model node at its smallest and largest x
 
 
 @dataclass(frozen=True)
@@ -163,6 +178,16 @@ class _Route:
         # u = (P − C)/ρ points away from the centre C = (0, R): the left wheel's field side
         ux, uy = xc / rho, -root / rho
         return py, -sigma * ux, -sigma * uy
+
+    def x_along(self, sigma: int, s: FloatArray) -> FloatArray:
+        """x of the point of side σ's rail line abreast of arc length ``s`` along the route's
+        centre line (on its normal): ``s`` itself where the route is straight, ρ sin(s/R) on
+        the curve (ρ = R − σ e that rail line's radius)."""
+        s = np.asarray(s, dtype=float)
+        if self.radius is None:
+            return s
+        rho = self.radius - sigma * self.rail_offset
+        return np.where(s > 0.0, rho * np.sin(np.maximum(s, 0.0) / self.radius), s)
 
 
 def rail_dy(side: int, offset_m: FloatArray | float, u_y: FloatArray | float = 0.0) -> FloatArray:
@@ -246,6 +271,7 @@ class RouteRails:
                         name in CHECK_RAILS,
                         body_route == route and not mirrored,
                         mirrored,
+                        _ends(model, name),
                     )
                 )
             sides.append(tuple(lines))
@@ -266,7 +292,9 @@ class RouteRails:
             xs = model.coords[model.rail(name).nodes, :2]
             order = np.argsort(xs[:, 0], kind="stable")
             x, y = xs[order, 0], xs[order, 1]
-            lines.append(_Line(name, x, y, float(x[0]), float(x[-1]), False, True))
+            lines.append(
+                _Line(name, x, y, float(x[0]), float(x[-1]), False, True, False, _ends(model, name))
+            )
         offset = 0.5 * float(lines[1].y.mean() - lines[0].y.mean())
         head = rail_head(round(0.5 * head_width, 12))
         slices = {
@@ -278,6 +306,17 @@ class RouteRails:
         return cls(route, PLAIN_RAILS, offset, reach_m, shape, ((lines[0],), (lines[1],)), slices)
 
     # ------------------------------------------------------------------ geometry
+    @property
+    def radius_m(self) -> float | None:
+        """Radius of the route's centre line from the switch toe on [m] (None: straight)."""
+        return self._route.radius
+
+    def wheel_x(self, side: int, s: FloatArray | float) -> FloatArray:
+        """Model x [m] of the wheel on ``side`` (0 left, 1 right) at arc length ``s`` [m]
+        along the route's centre line (the vehicle's path coordinate, 0 at the switch toe):
+        the abscissa :meth:`table` and the track formulations take (module docstring)."""
+        return self._route.x_along(SIDES[side], np.asarray(s, dtype=float))
+
     def _offset(self, sigma: int, line: _Line, x: FloatArray) -> FloatArray:
         """Offset [m] of ``line`` from the nominal origin along the field-ward normal at x."""
         x = np.asarray(x, dtype=float)
@@ -356,13 +395,18 @@ class RouteRails:
             for m in np.nonzero(keep)[0].tolist():
                 key = _rank(line, float(at_mid[m]))
                 members[m].append((key, i, np.array([at_x[m], at_x[m + 1]])))
+        ends = {self.names.index(line.name): line.ends for line in lines}
+        previous = [-1] * MAX_BODIES
         for k, found in enumerate(members):
             found.sort(key=lambda item: item[0])
             if len(found) > MAX_BODIES:
                 names = [self.names[i] for _, i, _ in found]
                 raise InputError("rail bodies within reach", names, f"at most {MAX_BODIES}")
-            for j, (_, i, ends) in enumerate(found):
-                index[k, j], start[k, j], end[k, j] = i, ends[0], ends[1]
+            slots = _assign_slots(previous, [i for _, i, _ in found], ends)
+            for (_, i, at), j in zip(found, slots, strict=True):
+                index[k, j], start[k, j], end[k, j] = i, at[0], at[1]
+            if found:
+                previous = index[k].tolist()
         return SideTable(x, index, start, end, self.names)
 
     def _band_edges(self, sigma: int, line: _Line) -> list[float]:
@@ -381,6 +425,36 @@ class RouteRails:
         for k in np.nonzero(np.sign(g[:-1]) != np.sign(g[1:]))[0]:
             edges.append(_bisect(excess, float(x[k]), float(x[k + 1])))
         return edges
+
+
+def _ends(model: FEModel, name: str) -> tuple[int, int]:
+    nodes = np.asarray(model.rail(name).nodes)
+    x = model.coords[nodes, 0]
+    return int(nodes[np.argmin(x)]), int(nodes[np.argmax(x)])
+
+
+def _assign_slots(
+    previous: list[int], found: list[int], ends: dict[int, tuple[int, int]]
+) -> list[int]:
+    """Slot of each body of ``found`` given the slots' bodies before (``previous``, −1 empty):
+    a body stays in its slot; one entering takes a slot just vacated, first the one of the body
+    it continues (that body's last node is its first), then any other (module docstring)."""
+    slots = [previous.index(b) if b in previous else -1 for b in found]
+    vacated = [j for j, b in enumerate(previous) if b >= 0 and b not in found]
+    for n, b in enumerate(found):
+        if slots[n] < 0:
+            welded = [j for j in vacated if ends[previous[j]][1] == ends[b][0]]
+            if welded:
+                slots[n] = welded[0]
+                vacated.remove(welded[0])
+    for n in range(len(found)):
+        if slots[n] < 0:
+            free = vacated or [j for j in range(len(previous)) if j not in slots]
+            free = [j for j in free if j not in slots]
+            slots[n] = free[0]
+            if slots[n] in vacated:
+                vacated.remove(slots[n])
+    return slots
 
 
 def _rank(line: _Line, offset: float) -> tuple[bool, float, bool]:

@@ -62,6 +62,8 @@ from turnout.contact.wheel_rail import (
     T_RZ,
     T_Y,
 )
+from turnout.design.turnout import TurnoutDesign
+from turnout.errors import InputError
 from turnout.fe.model import FEModel
 from turnout.model import load_model
 from turnout.model.registry import design_from
@@ -100,7 +102,7 @@ class Simulation:
 def build_simulation(case: Case, track: TrackFormulation | None = None) -> Simulation:
     """Model, vehicle, contact and track formulation of ``case`` (``track`` if given)."""
     model = load_model(case.model, case.model_set)
-    geometry = TrackGeometry(**case.geometry)
+    geometry = _vehicle_geometry(case)
     vehicle = VehicleModel.from_parameters(
         load_vehicle(case.vehicle, case.vehicle_set or None), case.speed_m_per_s, geometry
     )
@@ -120,14 +122,27 @@ def build_simulation(case: Case, track: TrackFormulation | None = None) -> Simul
     return Simulation(case, model, vehicle, contact, track, route, geometry, rails, pairs)
 
 
+def _vehicle_geometry(case: Case) -> TrackGeometry:
+    """The vehicle's route: the case's geometry, or on the diverging route the turnout's
+    curve from the switch toe on (no cant, no transition: a tangential turnout)."""
+    if case.route == "through" or case.geometry:
+        return TrackGeometry(**case.geometry)
+    _, design = design_from(case.model, case.model_set)
+    if not isinstance(design, TurnoutDesign):
+        raise InputError("track.route", case.route, "'through' on a plain line")
+    return TrackGeometry(radius=design.radius)
+
+
 def _route_rails(
     case: Case, model: FEModel, contact: WheelRailContact, reach: tuple[float, float]
 ) -> tuple[RouteRails | None, PairTables | None]:
-    """The through route's bodies and their contact tables on a turnout model, else None."""
+    """The route's bodies and their contact tables on a turnout model, else None."""
     if "crossing_rail" not in model.rail_names or case.model.endswith(".inp"):
+        if case.route != "through":
+            raise InputError("track.route", case.route, "'through' (no turnout design here)")
         return None, None
     _, design = design_from(case.model, case.model_set)
-    rails = RouteRails.build(model, design, "through")
+    rails = RouteRails.build(model, design, case.route)
     lo, hi = 0.0, 0.0
     for side in (0, 1):
         table = rails.table(side)
@@ -189,6 +204,7 @@ class Record:
 
     time_s: list[float] = field(default_factory=list)
     x_front_m: list[float] = field(default_factory=list)
+    wheel_x: list[FloatArray] = field(default_factory=list)  # (8,) model x [m] (turnout only)
     Q: list[FloatArray] = field(default_factory=list)  # (8,) vertical force on the rail [N]
     Y: list[FloatArray] = field(default_factory=list)  # (8,) lateral, + outwards [N]
     normal: list[FloatArray] = field(default_factory=list)  # (8, 2) N per contact [N]
@@ -260,7 +276,7 @@ class Runner:
         self.jacobian = np.zeros((2 * n, 2 * n))
         self._refresh = True
         self._zero_offset = np.zeros(8)
-        self.curved = bool(case.geometry) and not np.isinf(sim.geometry.radius)
+        self.curved = not np.isinf(sim.geometry.radius)
         self._rails: tuple[tuple[str, ...], FloatArray, FloatArray] | None = None
         self._lo, self._hi = np.zeros(8), np.zeros(8)
         self.x_front = case.start_m

@@ -41,10 +41,10 @@ from turnout.vehicle import static_equilibrium
 class MultiBodyRunner(Runner):
     """:class:`Runner` on a turnout: each wheel touches up to two rail bodies (pairs).
 
-    Pair p = 2·wheel + slot (slot 0 the wheel's primary body, 1 a second body within reach,
-    :meth:`RouteRails.table`). The contact points handed to the track are the active pairs, or,
-    for ``corunning`` (which needs the same points every step), all 16, an inactive pair lying
-    on its wheel's primary body with zero force. Wheel totals (Q, Y, wheelset forces and
+    Pair p = 2·wheel + slot (the two slots of :meth:`RouteRails.table`: a slot follows a
+    running line, either may be empty). The contact points handed to the track are the active
+    pairs, or, for ``corunning`` (which needs the same points every step, its chains travelling
+    with the slots), all 16, an inactive pair lying on its wheel's other body with zero force. Wheel totals (Q, Y, wheelset forces and
     moments about the axle centre) are the sums over the wheel's pairs; per-wheel contact
     details (normal forces, contact positions, creepages, rail motion) are those of its
     pair carrying the larger Q.
@@ -72,28 +72,35 @@ class MultiBodyRunner(Runner):
         self.offset = np.zeros(16)
         self.active = np.zeros(16, dtype=bool)
         self.pair_x = np.zeros(16)
+        self.wheel_x = np.zeros(8)  # model x of each wheel (rails.wheel_x)
+        self.wheel_s = np.zeros(8)  # path coordinate (arc length) of each wheel
+        self.curved_route = sim.rails.radius_m is not None
         self.selected = np.arange(16)
         self._dofs = np.arange(32)
-        self._wheel_offsets = np.repeat(self.offsets, 2)
         self._seat_compliance: FloatArray | None = None
 
     # -- pairs ------------------------------------------------------------------------------
     def points(self, x_front: float) -> ContactPoints:
         """The pairs at ``x_front`` (class docstring); updates the pair arrays."""
-        x = x_front + self._wheel_offsets
+        path = x_front + self.offsets
+        self.wheel_s[0::2], self.wheel_s[1::2] = path, path
+        x = self.wheel_x
         body = self.body.reshape(8, 2)
         offset = self.offset.reshape(8, 2)
         for side in (0, 1):
+            x[side::2] = self.rails.wheel_x(side, path) if self.curved_route else path
             index, off = self.rails.table(side).lookup(x[side::2])
             body[side::2], offset[side::2] = index, off
         active = self.body >= 0
-        if not active[0::2].all():
-            wheel = int(np.nonzero(~active[0::2])[0][0])
+        on_rails = active.reshape(8, 2).any(axis=1)
+        if not on_rails.all():
+            wheel = int(np.nonzero(~on_rails)[0][0])
             raise InputError("wheel position", float(x[wheel]), "on the turnout's rail bodies")
         if not np.array_equal(active, self.active):
             self._refresh = True  # a pair entered or left: new Jacobian blocks
         self.active[:] = active
-        body[:, 1] = np.where(body[:, 1] >= 0, body[:, 1], body[:, 0])
+        # an empty slot lies on the wheel's other body, with zero force
+        body[:] = np.where(body >= 0, body, body[:, ::-1])
         self.pair_x[:] = np.repeat(x, 2)
         self.tables.update(self.body, self.pair_x, self.active)
         self.selected = np.arange(16) if self.all_points else np.nonzero(self.active)[0]
@@ -114,7 +121,9 @@ class MultiBodyRunner(Runner):
         return self.forces.reshape(16, 2)[self.selected]
 
     def _primary(self, rail: FloatArray) -> FloatArray:
-        return rail[0::2]
+        """The rail state of each wheel's first active pair (its running body at the start)."""
+        first = np.where(self.active[0::2], 0, 1)
+        return rail.reshape(8, 2, -1)[np.arange(8), first]
 
     def _point_totals(self) -> FloatArray:
         return self.pair_total
@@ -133,7 +142,7 @@ class MultiBodyRunner(Runner):
         t = self.tables
         iterations, outside = solve_pairs(
             t.positions, t.data, t.scalars, t.params, self.active, self.pair_sides, self.speed,
-            np.repeat(self._curvature(x), 2), self.pair_x, self.pair_ws, self.pair_rail0,
+            np.repeat(self._curvature(self.wheel_s), 2), self.pair_x, self.pair_ws, self.pair_rail0,
             compliance if implicit else self.zero_compliance, implicit, self.forces,
             self.pair_cand, self.pair_total, TOLERANCE_N, 20, self.jacobian, self._refresh,
         )  # fmt: skip
@@ -162,10 +171,9 @@ class MultiBodyRunner(Runner):
 
     def _evaluate_explicit(self, points: ContactPoints) -> int:
         t = self.tables
-        x = self.pair_x[0::2]
         _, outside = solve_pairs(
             t.positions, t.data, t.scalars, t.params, self.active, self.pair_sides, self.speed,
-            np.repeat(self._curvature(x), 2), self.pair_x, self.pair_ws, self.pair_rail0,
+            np.repeat(self._curvature(self.wheel_s), 2), self.pair_x, self.pair_ws, self.pair_rail0,
             self.zero_compliance, False, self.forces, self.pair_cand, self.pair_total,
             TOLERANCE_N, 20, self.jacobian, False,
         )  # fmt: skip
@@ -251,6 +259,7 @@ class MultiBodyRunner(Runner):
         rail_u = self.rail_u.reshape(8, 2, 2)[np.arange(8), dominant]
         record.time_s.append(self.time)
         record.x_front_m.append(self.x_front)
+        record.wheel_x.append(self.wheel_x.copy())
         record.Q.append(self.total[:, T_Q].copy())
         record.Y.append(self.total[:, T_Y].copy())
         record.normal.append(self.cand[:, :, C_N].copy())
@@ -259,7 +268,8 @@ class MultiBodyRunner(Runner):
         record.rail_u.append(rail_u)
         record.q.append(self.q.copy())
         names = self.rails.names
-        record.rails.append(tuple(names[int(b)] for b in self.body[0::2]))
+        carrying = self.body.reshape(8, 2)[np.arange(8), dominant]
+        record.rails.append(tuple(names[int(b)] for b in carrying))
         record.pair_Q.append(self.pair_total[:, T_Q].reshape(8, 2).copy())
         record.pair_Y.append(self.pair_total[:, T_Y].reshape(8, 2).copy())
         record.pair_rails.append(

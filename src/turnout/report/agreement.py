@@ -1,0 +1,248 @@
+"""Agreement of the formulations in numbers: peaks of Q, RMS differences to ``fe``, targets.
+
+All forces in N, positions in m of model x (0 at the switch toe), relative differences as
+fractions (0.05 = 5 %). The numbers are plain dicts and lists (they go to ``agreement.json``):
+
+``numbers[route][formulation]`` (and ``numbers[f"{route} cut-off study"][f"{cutoff:g} Hz"]``)
+holds per panel the peak Q and RMS difference to fe of both leading wheels, the ``crossing``
+peaks P1 and P2 (:mod:`turnout.report.peaks`), the ``switch transition`` peak, and the
+``relative to fe`` difference of each peak; ``numbers["targets"]`` the checks of the targets
+with pass/fail; ``numbers["settings"]`` what the peaks were taken with.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from turnout.report.peaks import (
+    CROSSING_WINDOW_M,
+    NOSE_TIP_X_M,
+    P2_CUTOFF_HZ,
+    P2_ORDER,
+    crossing_peaks,
+    switch_peak,
+)
+
+LEADING = ("axle1_left", "axle1_right")
+"""The wheels of the leading wheelset."""
+CROSSING_WHEEL = {"through": "axle1_right", "diverging": "axle1_left"}
+"""Per route the leading wheel that runs over the crossing nose (and the switch rail)."""
+PEAK_TOLERANCE = {"cosim": 0.05, "modal": 0.05, "modal-complex": 0.05, "corunning": 0.10}
+"""Target: |peak Q at the crossing / fe's − 1| at most this, per formulation."""
+CUTOFF_PAIR_HZ = (750.0, 2000.0)
+"""The modal cut-offs [Hz] between which Q at the crossing should hardly change …"""
+CUTOFF_TOLERANCE = 0.03
+"""… namely by less than this fraction (of the value at the higher cut-off)."""
+PEAKS = {"P1": "P1_N", "P2": "P2_N"}
+
+
+def _leg(ds: xr.Dataset, wheel: str, span: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
+    x = ds["wheel_x"].sel(wheel=wheel).values
+    inside = (x >= span[0]) & (x <= span[1])
+    return x[inside], ds["Q"].sel(wheel=wheel).values[inside]
+
+
+def static_load_n(ds: xr.Dataset) -> float:
+    """The static wheel load of a run [N]: mean Q of all wheels at its first step."""
+    return float(ds["Q"].isel(time=0).mean())
+
+
+def panel_figures(
+    ds: xr.Dataset, reference: xr.Dataset | None, span: tuple[float, float]
+) -> dict[str, float | None]:
+    """Over ``span`` [m]: peak Q [N] of both leading wheels (``peak_Q_<wheel>_N``) and, with a
+    ``reference`` run, the RMS difference of Q to it (interpolated on the reference's
+    positions) relative to its static wheel load (``rms_dQ_<wheel>_rel``)."""
+    figures: dict[str, float | None] = {}
+    for wheel in LEADING:
+        x, q = _leg(ds, wheel, span)
+        figures[f"peak_Q_{wheel}_N"] = float(q.max()) if q.size else None
+        if reference is None or reference is ds or q.size == 0:
+            continue
+        x_ref, q_ref = _leg(reference, wheel, span)
+        if x_ref.size > 1:
+            diff = np.interp(x_ref, x, q) - q_ref
+            rms = float(np.sqrt(np.mean(diff**2)))
+            figures[f"rms_dQ_{wheel}_rel"] = rms / static_load_n(reference)
+    return figures
+
+
+def relative(value: float | None, reference: float | None) -> float | None:
+    """``value / reference − 1``, None where either is missing or the reference is 0."""
+    if value is None or reference is None or reference == 0:
+        return None
+    return float(value / reference - 1.0)
+
+
+def run_agreement(
+    ds: xr.Dataset,
+    reference: xr.Dataset | None,
+    route: str,
+    panels: Mapping[str, tuple[float, float]],
+    nose_tip_x_m: float = NOSE_TIP_X_M,
+) -> dict[str, Any]:
+    """The numbers of one run (see the module): per panel, ``crossing`` and ``switch
+    transition``; ``panels`` needs a ``"switch panel"`` (the stretch of the switch peak)."""
+    wheel = CROSSING_WHEEL.get(route, "axle1_right")
+    entry: dict[str, Any] = {
+        name: panel_figures(ds, reference, span) for name, span in panels.items()
+    }
+    entry["crossing"] = crossing_peaks(ds, wheel, nose_tip_x_m=nose_tip_x_m)
+    entry["switch transition"] = switch_peak(ds, wheel, panels["switch panel"])
+    return entry
+
+
+def _relative_to(entry: Mapping[str, Any], ref: Mapping[str, Any]) -> dict[str, float | None]:
+    out = {
+        name: relative(entry["crossing"][key], ref["crossing"][key]) for name, key in PEAKS.items()
+    }
+    out["switch transition"] = relative(
+        entry["switch transition"]["peak_Q_N"], ref["switch transition"]["peak_Q_N"]
+    )
+    return out
+
+
+def route_agreement(
+    runs: Mapping[str, xr.Dataset],
+    route: str,
+    panels: Mapping[str, tuple[float, float]],
+    *,
+    reference: xr.Dataset | None = None,
+    nose_tip_x_m: float = NOSE_TIP_X_M,
+) -> dict[str, dict[str, Any]]:
+    """:func:`run_agreement` of each run (label → dataset) of ``route``, each with its peaks
+    ``relative to fe``: ``reference``, by default the run labelled ``fe``."""
+    reference = reference if reference is not None else runs.get("fe")
+    ref = None if reference is None else run_agreement(reference, None, route, panels, nose_tip_x_m)
+    out: dict[str, dict[str, Any]] = {}
+    for label, ds in runs.items():
+        if ds is reference and ref is not None:
+            out[label] = ref
+            continue
+        entry = run_agreement(ds, reference, route, panels, nose_tip_x_m)
+        if ref is not None:
+            entry["relative to fe"] = _relative_to(entry, ref)
+        out[label] = entry
+    return out
+
+
+def _check(route: str, target: str, value: float | None, limit: float, *, strict: bool,
+           missing: str) -> dict[str, Any]:  # fmt: skip
+    if value is None:
+        passed, note = None, f"not evaluated: {missing}"
+    else:
+        passed = abs(value) < limit if strict else abs(value) <= limit
+        note = "met" if passed else "MISSED"
+    return {"route": route, "target": target, "value": value, "limit": limit, "passed": passed,
+            "note": note}  # fmt: skip
+
+
+def peak_targets(route: str, entries: Mapping[str, Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """The target checks of peak Q at the crossing (P1 and P2) of each formulation run against
+    fe: within 5 % (cosim, modal, modal-complex), 10 % (corunning)."""
+    checks = []
+    for name, limit in PEAK_TOLERANCE.items():
+        if name not in entries:
+            continue
+        rel = entries[name].get("relative to fe")
+        missing = "no fe run" if rel is None else "no peak (run outside the crossing window?)"
+        for peak in PEAKS:
+            target = f"{peak} at the crossing, {name} within {limit:.0%} of fe"
+            value = None if rel is None else rel[peak]
+            checks.append(_check(route, target, value, limit, strict=False, missing=missing))
+    return checks
+
+
+def cutoff_targets(route: str, entries: Mapping[str, Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """The target checks of the cut-off study: Q at the crossing (P1 and P2) changes by less
+    than 3 % from 750 Hz to 2000 Hz (relative to 2000 Hz); none unless both were run."""
+    by_cutoff = {float(e["cutoff_hz"]): e for e in entries.values() if "cutoff_hz" in e}
+    low, high = CUTOFF_PAIR_HZ
+    if low not in by_cutoff or high not in by_cutoff:
+        return []
+    checks = []
+    for peak, key in PEAKS.items():
+        target = (
+            f"{peak} at the crossing changes < {CUTOFF_TOLERANCE:.0%} from {low:g} to {high:g} Hz"
+        )
+        value = relative(by_cutoff[low]["crossing"][key], by_cutoff[high]["crossing"][key])
+        checks.append(
+            _check(route, target, value, CUTOFF_TOLERANCE, strict=True, missing="no peak")
+        )
+    return checks
+
+
+def comparison_numbers(
+    routes: Mapping[str, Mapping[str, xr.Dataset]],
+    cutoffs: Mapping[str, Mapping[float, xr.Dataset]],
+    panels: Mapping[str, tuple[float, float]],
+    *,
+    nose_tip_x_m: float = NOSE_TIP_X_M,
+) -> dict[str, Any]:
+    """All numbers of a comparison (see the module) from the runs per route (formulation →
+    dataset) and the cut-off study per route (cut-off [Hz] → dataset)."""
+    numbers: dict[str, Any] = {}
+    checks: list[dict[str, Any]] = []
+    for route, runs in routes.items():
+        numbers[route] = route_agreement(runs, route, panels, nose_tip_x_m=nose_tip_x_m)
+        checks += peak_targets(route, numbers[route])
+    for route, by_cutoff in cutoffs.items():
+        if not by_cutoff:
+            continue
+        labelled = {f"{c:g} Hz": ds for c, ds in by_cutoff.items()}
+        fe = routes.get(route, {}).get("fe")
+        study = route_agreement(labelled, route, panels, reference=fe, nose_tip_x_m=nose_tip_x_m)
+        for cutoff, label in zip(by_cutoff, labelled, strict=True):
+            study[label] = {"cutoff_hz": float(cutoff), **study[label]}
+        numbers[f"{route} cut-off study"] = study
+        checks += cutoff_targets(route, study)
+    numbers["targets"] = checks
+    numbers["settings"] = {
+        "nose_tip_x_m": nose_tip_x_m,
+        "crossing_window_m": [nose_tip_x_m + d for d in CROSSING_WINDOW_M],
+        "P2_lowpass": f"Butterworth of order {P2_ORDER} at {P2_CUTOFF_HZ:g} Hz, zero phase "
+        "(sosfiltfilt)",
+        "crossing_wheel": dict(CROSSING_WHEEL),
+        "panels_m": {name: list(span) for name, span in panels.items()},
+    }
+    return numbers
+
+
+def kilonewtons(value: float | None) -> str:
+    """``value`` [N] as kN text ("–" where missing)."""
+    return "–" if value is None else f"{value / 1e3:.1f} kN"
+
+
+def percent(value: float | None) -> str:
+    """A fraction as signed percent text ("–" where missing)."""
+    return "–" if value is None else f"{100 * value:+.1f} %"
+
+
+def agreement_rows(numbers: Mapping[str, Any]) -> list[tuple[str, str]]:
+    """A short agreement table (name, value) for the command line: per run the crossing peaks
+    P1, P2 and the switch peak with their difference to fe, then every target check."""
+    rows = []
+    for group, entries in numbers.items():
+        if group in ("targets", "settings"):
+            continue
+        for label, entry in entries.items():
+            rel = entry.get("relative to fe", {})
+            parts = [
+                f"P1 {kilonewtons(entry['crossing']['P1_N'])}",
+                f"P2 {kilonewtons(entry['crossing']['P2_N'])}",
+                f"switch {kilonewtons(entry['switch transition']['peak_Q_N'])}",
+            ]
+            if rel:
+                parts = [
+                    f"{text} ({percent(rel[key])})"
+                    for text, key in zip(parts, ("P1", "P2", "switch transition"), strict=True)
+                ]
+            rows.append((f"{group} {label}", ", ".join(parts)))
+    for check in numbers.get("targets", []):
+        value = "" if check["value"] is None else f" ({percent(check['value'])})"
+        rows.append((f"{check['route']}: {check['target']}", f"{check['note']}{value}"))
+    return rows

@@ -1,0 +1,106 @@
+"""Peaks of the vertical wheel–rail force Q of one wheel: P1 and P2 at the crossing nose, and
+the peak at the switch transition.
+
+* **P1-type peak**: the maximum of the unfiltered Q [N] while the wheel is in
+  ``[nose tip − 0.5 m, nose tip + 2.5 m]`` of model x (the short, high-frequency impact as the
+  wheel lands on the nose).
+* **P2-type peak**: the maximum in the same window of Q low-pass filtered at 100 Hz (a 4th-order
+  Butterworth applied forwards and backwards, so zero phase: the peaks stay where they are). The
+  whole run is filtered before the window is cut, so the window sees no filter start-up.
+* **switch transition**: the maximum unfiltered Q over the switch panel.
+
+A peak is only given (else None) where the run covers its whole stretch: a run that stops half
+way through the window would otherwise report a smaller peak as if it were the peak.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import xarray as xr
+from scipy.signal import butter, sosfiltfilt
+
+NOSE_TIP_X_M = 46.9
+"""Model x of the nose tip of the crossing [m from the switch toe]."""
+CROSSING_WINDOW_M = (-0.5, 2.5)
+"""Stretch of the P1 and P2 peaks relative to the nose tip [m]."""
+P2_CUTOFF_HZ = 100.0
+"""Cut-off of the low-pass filter that turns Q into its P2-type part [Hz]."""
+P2_ORDER = 4
+"""Order of that Butterworth filter (applied twice: forwards and backwards)."""
+
+
+def sampling_rate_hz(time_s: np.ndarray) -> float:
+    """Sampling rate of the recorded steps [Hz] (median step: robust to one odd step)."""
+    steps = np.diff(np.asarray(time_s, dtype=float))
+    if steps.size == 0 or not np.median(steps) > 0:
+        raise ValueError("need at least two samples at increasing times")
+    return float(1.0 / np.median(steps))
+
+
+def lowpass(
+    signal: np.ndarray, rate_hz: float, cutoff_hz: float = P2_CUTOFF_HZ, order: int = P2_ORDER
+) -> np.ndarray:
+    """``signal`` low-pass filtered at ``cutoff_hz`` [Hz] with zero phase (Butterworth of
+    ``order`` in second-order sections, forwards and backwards); ``rate_hz`` its sampling rate.
+
+    Raises ValueError where the cut-off is not below the Nyquist frequency or the signal is too
+    short for the filter's padding."""
+    sos = butter(order, cutoff_hz, btype="low", fs=rate_hz, output="sos")
+    return np.asarray(sosfiltfilt(sos, np.asarray(signal, dtype=float)))
+
+
+def window_peak(
+    x: np.ndarray, values: np.ndarray, span: tuple[float, float]
+) -> tuple[float, float] | None:
+    """(maximum of ``values``, its x) over ``x`` ∈ ``span`` [m]; None unless the samples cover
+    the whole span (to within one sample step)."""
+    x = np.asarray(x, dtype=float)
+    if x.size < 2:
+        return None
+    step = float(np.max(np.abs(np.diff(x))))
+    if x.min() > span[0] + step or x.max() < span[1] - step:
+        return None
+    inside = np.flatnonzero((x >= span[0]) & (x <= span[1]))
+    if inside.size == 0:
+        return None
+    k = inside[np.argmax(np.asarray(values)[inside])]
+    return float(values[k]), float(x[k])
+
+
+def crossing_peaks(
+    ds: xr.Dataset,
+    wheel: str,
+    *,
+    nose_tip_x_m: float = NOSE_TIP_X_M,
+    window_m: tuple[float, float] = CROSSING_WINDOW_M,
+    cutoff_hz: float = P2_CUTOFF_HZ,
+) -> dict[str, Any]:
+    """P1- and P2-type peaks of Q of ``wheel`` at the crossing: ``P1_N``, ``P1_x_m``, ``P2_N``,
+    ``P2_x_m`` (forces [N], wheel positions in model x [m]; None where not available)."""
+    x = ds["wheel_x"].sel(wheel=wheel).values
+    q = ds["Q"].sel(wheel=wheel).values
+    span = (nose_tip_x_m + window_m[0], nose_tip_x_m + window_m[1])
+    out: dict[str, Any] = {"wheel": wheel, "P1_N": None, "P1_x_m": None}
+    out |= {"P2_N": None, "P2_x_m": None}
+    p1 = window_peak(x, q, span)
+    if p1 is None:
+        return out
+    out["P1_N"], out["P1_x_m"] = p1
+    try:
+        filtered = lowpass(q, sampling_rate_hz(ds["time"].values), cutoff_hz)
+    except ValueError:  # too short a run, or too coarse a sampling, for the filter
+        return out
+    p2 = window_peak(x, filtered, span)
+    if p2 is not None:
+        out["P2_N"], out["P2_x_m"] = p2
+    return out
+
+
+def switch_peak(ds: xr.Dataset, wheel: str, span: tuple[float, float]) -> dict[str, Any]:
+    """Peak Q [N] of ``wheel`` over the switch panel ``span`` [m of model x] and its position:
+    ``peak_Q_N``, ``x_m`` (None where the run does not cover the panel)."""
+    peak = window_peak(ds["wheel_x"].sel(wheel=wheel).values, ds["Q"].sel(wheel=wheel).values, span)
+    value, x = peak if peak is not None else (None, None)
+    return {"wheel": wheel, "peak_Q_N": value, "x_m": x}

@@ -1,0 +1,83 @@
+"""The report's numbers as HTML tables (print-friendly: plain text cells, no scripts)."""
+
+from __future__ import annotations
+
+import html
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from turnout.report.agreement import LEADING, kilonewtons, percent
+
+
+def html_table(
+    header: Sequence[str], rows: Sequence[Sequence[str]], row_classes: Sequence[str] = ()
+) -> str:
+    """An HTML table of text cells (escaped); ``row_classes`` an optional CSS class per row."""
+    head = "".join(f"<th>{html.escape(h)}</th>" for h in header)
+    body = []
+    for i, row in enumerate(rows):
+        css = f' class="{html.escape(row_classes[i])}"' if i < len(row_classes) else ""
+        cells = "".join(f"<td>{html.escape(c)}</td>" for c in row)
+        body.append(f"<tr{css}>{cells}</tr>")
+    return "<table>\n<tr>" + head + "</tr>\n" + "\n".join(body) + "\n</table>"
+
+
+def _x(value: float | None) -> str:
+    return "–" if value is None else f"{value:.2f}"
+
+
+def peaks_table(entries: Mapping[str, Mapping[str, Any]]) -> str:
+    """Per run: P1, P2 at the crossing and the peak at the switch transition [kN], where [m],
+    and each relative to fe."""
+    header = (
+        "run", "wheel", "P1", "at x [m]", "P1 vs fe", "P2 (100 Hz)", "at x [m]", "P2 vs fe",
+        "switch peak", "at x [m]", "switch vs fe",
+    )  # fmt: skip
+    rows = []
+    for label, entry in entries.items():
+        crossing, switch = entry["crossing"], entry["switch transition"]
+        rel = entry.get("relative to fe", {})
+        rows.append((
+            label, crossing["wheel"],
+            kilonewtons(crossing["P1_N"]), _x(crossing["P1_x_m"]), percent(rel.get("P1")),
+            kilonewtons(crossing["P2_N"]), _x(crossing["P2_x_m"]), percent(rel.get("P2")),
+            kilonewtons(switch["peak_Q_N"]), _x(switch["x_m"]),
+            percent(rel.get("switch transition")),
+        ))  # fmt: skip
+    return html_table(header, rows)
+
+
+def rms_table(entries: Mapping[str, Mapping[str, Any]], panels: Sequence[str]) -> str:
+    """Per run and panel: peak Q [kN] and RMS difference of Q to fe [% of the static wheel
+    load] of both leading wheels."""
+    header = ["run"]
+    for panel in panels:
+        for wheel in LEADING:
+            header += [f"{panel}, {wheel}: peak Q", f"{panel}, {wheel}: RMS ΔQ / static"]
+    rows = []
+    for label, entry in entries.items():
+        row = [label]
+        for panel in panels:
+            figures = entry[panel]
+            for wheel in LEADING:
+                rms = figures.get(f"rms_dQ_{wheel}_rel")
+                row += [
+                    kilonewtons(figures.get(f"peak_Q_{wheel}_N")),
+                    "–" if rms is None else f"{100 * rms:.2f} %",
+                ]
+        rows.append(row)
+    return html_table(header, rows)
+
+
+def targets_table(checks: Sequence[Mapping[str, Any]]) -> str:
+    """The target checks: route, target, difference found, limit, and the verdict in words
+    (met / MISSED / not evaluated), each row also classed for colour."""
+    rows, classes = [], []
+    for check in checks:
+        rows.append((
+            check["route"], check["target"], percent(check["value"]),
+            f"{100 * check['limit']:.0f} %", check["note"],
+        ))  # fmt: skip
+        passed = check["passed"]
+        classes.append("none" if passed is None else ("met" if passed else "missed"))
+    return html_table(("route", "target", "difference", "limit", "result"), rows, classes)
