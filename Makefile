@@ -12,9 +12,10 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e ".[test]"
 	touch $(STAMP)
 
-## Main job on the default model: writes results and figures under results/
+## Main job: every track formulation coupled to the vehicle on the through route, side by side
+## (and the modal cut-off study), on Dask: results/*.nc, results/report.html with its figures
 run: $(STAMP)
-	$(BIN)/turnout analyse --model turnout --out results
+	$(BIN)/turnout compare --route through --out results
 
 ## Lint, type-check and the test suite (slow checks excluded)
 test: $(STAMP) lint

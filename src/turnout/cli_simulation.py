@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -131,6 +133,7 @@ def compare(
     from turnout.report.compare import plan, prepare_modes, run_tasks
     from turnout.report.html import write_report
 
+    started = time.perf_counter()
     routes = ["through", "diverging"] if route == "both" else [route]
     names = [n.strip() for n in formulations.split(",") if n.strip()]
     try:
@@ -141,9 +144,17 @@ def compare(
     prepare_modes(tasks)
     with cs.progress_bar("compare", cs.show_progress(json_)) as progress:
         summaries = run_tasks(tasks, scheduler=scheduler, workers=workers, progress=progress)
-    report = write_report(summaries, out)
+    wall_s = time.perf_counter() - started  # modes, cluster start-up and runs
+    report = write_report(summaries, out, wall_s=wall_s)
     if json_:
-        cs.emit_json({"report": str(report), "runs": summaries})
+        cs.emit_json({"report": str(report), "runs": summaries, "wall_s": wall_s})
     else:
+        import json
+
+        from turnout.report.agreement import agreement_rows
+
         rows = [(s["label"], f"{s['cpu_s_per_simulated_s']:.1f} CPU s/s") for s in summaries]
-        cs.print_table("Compare", rows, [report])
+        rows.append(("wall time of the comparison", f"{wall_s:.0f} s"))
+        cs.print_table("Compare", rows)
+        numbers = json.loads(report.with_name("agreement.json").read_text(encoding="utf-8"))
+        cs.print_table("Agreement with fe", agreement_rows(numbers), [report])

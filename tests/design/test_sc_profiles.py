@@ -225,13 +225,27 @@ def test_switch_profile_is_continuous_into_the_full_head() -> None:
     )
 
 
-def test_check_rail_guide_face_at_the_flangeway() -> None:
+def test_check_rail_guide_face_at_the_flangeway_with_flared_ends() -> None:
     for name in ("through_check_rail", "diverging_check_rail"):
-        for _, profile in SLICES[name]:
+        x = np.array([p for p, _ in SLICES[name]])
+        # the flangeway opens linearly towards both ends by the flare opening
+        from_end = np.minimum(x - x[0], x[-1] - x)
+        opening = PARAMS.check_flare_opening * np.clip(
+            1.0 - from_end / PARAMS.check_flare_length, 0.0, 1.0
+        )
+        for flare in (
+            x[x - x[0] <= PARAMS.check_flare_length],
+            x[x[-1] - x <= PARAMS.check_flare_length],
+        ):
+            assert np.diff(flare).max() <= 0.1 + 1e-9  # sliced along the flares
+        for (_, profile), extra in zip(SLICES[name], opening, strict=True):
             left, right = crossings(profile, 0.5 * HEAD.depth)
-            assert right == pytest.approx(HEAD.gauge_point - PARAMS.check_flangeway, abs=0.02 * MM)
+            face = HEAD.gauge_point - PARAMS.check_flangeway - extra
+            assert right == pytest.approx(face, abs=0.02 * MM)
             assert right - left == pytest.approx(PARAMS.check_rail_head_width, abs=0.05 * MM)
             assert top(profile) == pytest.approx(0.0, abs=1e-12)
+        assert opening[0] == pytest.approx(PARAMS.check_flare_opening)
+        assert opening[len(opening) // 2] == 0.0
     raised = sc_slices(DESIGN, ScProfiles(check_rail_raise=0.02))["through_check_rail"]
     assert top(raised[0][1]) == pytest.approx(-0.02)
 

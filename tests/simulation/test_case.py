@@ -119,3 +119,14 @@ def test_a_profile_that_does_not_parse_names_its_file_and_line(tmp_path):
         profiles_of(case)
     with pytest.raises(InputError, match="rail_inclination"):
         Case(rail_inclination=0.5)
+
+
+def test_route_is_checked_and_needs_a_turnout():
+    from turnout.simulation.run import build_simulation
+
+    with pytest.raises(InputError, match=r"track.route.*'through', 'diverging'"):
+        Case(route="left")
+    with pytest.raises(InputError, match=r"track\.route"):
+        build_simulation(Case(route="diverging"))  # plain line: no diverging route
+    case = load_case("cases/diverging-80.toml")
+    assert (case.route, case.speed_kmh, case.start_m) == ("diverging", 80.0, -25.0)

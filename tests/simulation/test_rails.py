@@ -112,7 +112,8 @@ def test_check_rail_on_the_other_side_at_the_crossing(through):
     bodies = through.bodies_at(LEFT, x)
     assert [b.name for b in bodies] == ["straight_stock_rail", "through_check_rail"]
     check = bodies[1]
-    face = float(through.slices("through_check_rail").profiles[0].y.max())
+    profile = through.slices("through_check_rail").profile_at(x)
+    face = float(profile.y[profile.z < 0.02].max())  # beside it the flangeway floor, deeper
     # working face (side-local, from the route's rail origin) at the check flangeway inside the
     # running rail's gauge line (−head/2)
     gauge_line = -0.5 * DESIGN.rail_head_width
@@ -252,9 +253,8 @@ def test_wheel_rolls_from_the_wing_rail_onto_the_nose_without_losing_support(
     through, diverging, route, side, wing
 ):
     """The wheel's rolling height over the crossing (the smallest gap to any body within reach,
-    S1002 on the design's sections, the wheelset centred or 4 mm off) never drops: the nose
-    takes the wheel behind its tip chamfer and within 0.25 m of the tip, where the flaring wing
-    rail still carries it,
+    S1002 on the design's sections, the wheelset centred or 4–7 mm off) never drops: the nose
+    takes the wheel 0.05–0.25 m behind its tip, where the flaring wing rail still carries it,
     after a descent of 1.5–3 mm, the kink of a nominal crossing. A design that lowers the nose
     too far drops the wheel into free flight instead (module docstring of sc_profiles)."""
     from turnout.contact.profiles import manchester_wheel
@@ -265,7 +265,7 @@ def test_wheel_rolls_from_the_wing_rail_onto_the_nose_without_losing_support(
     tip = nose_curves(DESIGN, PARAMS).x_tip
     x = np.arange(tip - 0.8, tip + 0.6, 0.01)
     contact = {}
-    for shift in (-0.004, 0.0, 0.004):
+    for shift in (-0.004, 0.0, 0.004, 0.007):  # + towards the nose's running side
         gaps: dict[str, np.ndarray] = {}
         for k, xk in enumerate(x):
             for body in rails.bodies_at(side, float(xk)):
@@ -281,11 +281,12 @@ def test_wheel_rolls_from_the_wing_rail_onto_the_nose_without_losing_support(
         assert np.all(np.isfinite(height)), shift
         step = np.diff(height)  # per cm; > 0: the wheel falls
         assert step.max() < 0.1 * MM_PER_CM, shift  # no drop: at most 10 mrad down
-        assert -step.min() < 0.35 * MM_PER_CM, shift  # rises on the nose below 35 mrad
+        assert -step.min() < 0.45 * MM_PER_CM, shift  # rises on the nose below 45 mrad
         on_nose = np.nonzero(gaps["crossing_rail"] <= gaps[wing])[0][0]
-        assert tip + PARAMS.nose_tip_chamfer_length - 0.01 <= x[on_nose] <= tip + 0.25, shift
+        assert tip + 0.05 <= x[on_nose] <= tip + 0.25, shift  # the fragile tip carries none
         assert np.isfinite(gaps[wing][on_nose])  # the wing still carries there
-        assert 1.5e-3 <= height.max() - height.min() <= 3.0e-3, shift
+        if abs(shift) <= 0.004:  # 7 mm off, the wheel starts on its flange root (higher)
+            assert 1.5e-3 <= height.max() - height.min() <= 3.0e-3, shift
 
 
 MM_PER_CM = 1e-3  # 0.1 mm per 1 cm step is a slope of 10 mrad

@@ -313,6 +313,35 @@ def s1002_profile(path: str | Path | None = None, spacing: float = 1.0e-4) -> Pr
     return Profile(s * 1e-3, f * 1e-3, "S1002 (analytic)", "wheel")
 
 
+FLANGE_BACK_LEAN = 1.0 / 10.0
+"""Lateral lean of the modelled flange back face (run per rise): near vertical, with the
+profile's y strictly increasing."""
+
+
+def with_flange_back(wheel: Profile, top: float = -0.03) -> Profile:
+    """``wheel`` with its flange back face: a straight face from the profile's first point up
+    to ``top`` [m] (z down: above the tread level), leaning :data:`FLANGE_BACK_LEAN`.
+
+    Wheel profiles such as S1002 start on the flange below the tread level and leave out the
+    back of the flange, which only a check rail touches. Without it the check rail's corner
+    meets the profile's end and reads the flange's whole depth as overlap. The face stands 84°
+    from the horizontal instead of 90°: the contact search measures vertical gaps, which it
+    turns into normal approach by the contact angle, and needs the contact point resolved by
+    its 50 µm sampling on the check rail's rounded corner; the normal then tilts 6° from the
+    horizontal (a check rail force N lifts the wheel by 0.1 N). A profile that already rises above the tread level at its gauge end
+    is returned unchanged."""
+    if wheel.kind != "wheel":
+        raise InputError("wheel", wheel.name, "a wheel profile")
+    y0, z0 = float(wheel.y[0]), float(wheel.z[0])
+    if z0 <= top:
+        return wheel
+    n = max(int(np.ceil((z0 - top) / 0.5e-3)), 2)
+    rise = np.linspace(z0 - top, 0.0, n + 1)[:-1]  # from the top down to (excluding) the start
+    y = np.concatenate([y0 - FLANGE_BACK_LEAN * rise, wheel.y])
+    z = np.concatenate([z0 - rise, wheel.z])
+    return Profile(y, z, wheel.name + " with flange back", "wheel")
+
+
 def manchester_wheel() -> Profile:
     """The Manchester contact benchmark's S1002 wheel (bundled MBench_S1002_v3.prw)."""
     return read_simpack_profile(Path(str(DATA / "MBench_S1002_v3.prw")))

@@ -70,6 +70,12 @@ GAUGE_POINT_DEPTH = 0.014
 SIDE_SLOPE = 1.0 / 20.0
 """Lateral lean of the 60E1 head sides (1:20), given to the planed switch rail face."""
 
+CHECK_FLOOR_WIDTH = 0.015
+"""Width of flangeway floor modelled beside a check rail's working face [m]."""
+
+CHECK_FLARE_STEP = 0.1
+"""Slice spacing along the check rails' flared ends [m] (:func:`check_flangeways`)."""
+
 FACE_STEP = 1.0e-5
 """Lateral run of a planed (vertical) face [m]: profiles need strictly increasing y."""
 
@@ -140,9 +146,12 @@ class ScProfiles:
             behind the tip chamfer and ~2 mm at 30 mm width, with the wing rails raised 3.35 mm.
         nose_full_height_width: nose width at which the planing ends (see ``nose_tip_lowering``).
         nose_tip_chamfer: extra lowering of the nose at its tip [m], falling linearly to 0 over
-            ``nose_tip_chamfer_length``, so that the fragile tip carries no wheel. Assumed 8 mm
-            over 40 mm: the UK crossing's tip lies 12.2 mm low and 4.4 mm within 25 mm at 1:9.25
-            (40 mm at this turnout's 1:16.3).
+            ``nose_tip_chamfer_length``, so that the fragile tip carries no wheel. Assumed 6 mm
+            over 0.15 m (the UK crossing's tip lies 12.2 mm low and 4.4 mm within 25 mm, at
+            1:9.25): a wheelset displaced 7 mm towards the nose's running side (the outer
+            wheel's flange contact on the diverging route) then meets the nose rising at
+            ≤ 40 mrad 0.11 m behind the tip; with 8 mm over 40 mm it struck the tip ramp
+            (150 mrad) with 1.2 MN.
         transition: shape of the lowering curves between their ends, ``cosine`` (zero slope at
             both ends, the default) or ``linear`` (a constant top planing slope).
         wing_rail_raise: wing rail top above the running level over the transfer zone. Default
@@ -159,7 +168,15 @@ class ScProfiles:
             33C1 / UIC33 check rail head).
         check_rail_raise: check rail top above the running level. Default 0 (TSI INF allows an
             excess height up to 70 mm; many designs raise it 0–25 mm).
-        check_corner_radius: radius of the check rail's working corner. Assumed 5 mm.
+        check_corner_radius: radius of the check rail's working corner. Assumed 10 mm (the
+            contact search samples profiles every 50 µm; the flange back, leaning 1:10
+            (:func:`~turnout.contact.profiles.with_flange_back`), touches the corner 50 µm
+            from its end at this radius, 25 µm at 5 mm).
+        check_flare_opening / check_flare_length: the check rail's flared ends: the
+            flangeway is wider by the opening at each end, closing linearly over the length.
+            Assumed 30 mm over 1.5 m (a 1:50 flare), so that a flange back already beside the
+            check rail is led in instead of striking its end (without a flare the diverging
+            route's inner wheel met the check rail's end face with 4.4 MN).
         tolerance: largest deviation [m] of the design curves from their linear interpolation
             between slices; 0.05 mm, half of the 0.1 mm resolution asked of the slices.
     """
@@ -170,15 +187,17 @@ class ScProfiles:
     switch_full_height_width: float = 0.050
     nose_tip_lowering: float = 0.005
     nose_full_height_width: float = 0.050
-    nose_tip_chamfer: float = 0.008
-    nose_tip_chamfer_length: float = 0.04
+    nose_tip_chamfer: float = 0.006
+    nose_tip_chamfer_length: float = 0.15
     transition: str = "cosine"
     wing_rail_raise: float = 0.0
     wing_raise_ramp: float = 0.5
     check_flangeway: float = 0.042
     check_rail_head_width: float = 0.045
     check_rail_raise: float = 0.0
-    check_corner_radius: float = 0.005
+    check_corner_radius: float = 0.010
+    check_flare_opening: float = 0.030
+    check_flare_length: float = 1.5
     tolerance: float = 5.0e-5
 
     def __post_init__(self) -> None:
@@ -190,6 +209,7 @@ class ScProfiles:
             "check_flangeway",
             "check_rail_head_width",
             "check_corner_radius",
+            "check_flare_length",
             "tolerance",
         ):
             object.__setattr__(self, name, require_positive(name, getattr(self, name)))
@@ -200,6 +220,7 @@ class ScProfiles:
             "nose_tip_chamfer_length",
             "wing_rail_raise",
             "check_rail_raise",
+            "check_flare_opening",
         ):
             object.__setattr__(self, name, require_non_negative(name, getattr(self, name)))
         inclination = require_non_negative("inclination", abs(self.inclination))
@@ -498,9 +519,12 @@ def nose_profile(head: RailHead, width: float, top: float, name: str, params: Sc
     return _finish(y, z + shift, name, params)
 
 
-def check_profile(head: RailHead, name: str, params: ScProfiles) -> Profile:
-    """Rectangular guide head, working face at ``check_flangeway`` inside the gauge line."""
-    face = head.gauge_point - params.check_flangeway
+def check_profile(
+    head: RailHead, name: str, params: ScProfiles, flangeway: float | None = None
+) -> Profile:
+    """Rectangular guide head, working face at ``flangeway`` (default ``check_flangeway``)
+    inside the gauge line."""
+    face = head.gauge_point - (params.check_flangeway if flangeway is None else flangeway)
     back = face - params.check_rail_head_width
     r = params.check_corner_radius
     depth = head.depth
@@ -508,9 +532,27 @@ def check_profile(head: RailHead, name: str, params: ScProfiles) -> Profile:
     angle = np.linspace(0.5 * np.pi, 0.0, 12)[1:-1]  # the rounded working corner
     corner_y = face - r + r * np.cos(angle)
     corner_z = top + r - r * np.sin(angle)
-    y = np.concatenate([[back, face - r], corner_y, [face]])
-    z = np.concatenate([[top, top], corner_z, [top + r]])
-    return _finish(y, z, name, params, (depth, depth - r))
+    # beyond the working face the flangeway floor (at the head's depth), so that a flange
+    # back pressed against the face is a valley of the vertical gap, not the profile's end
+    floor_y = face + FACE_STEP + np.array([0.0, CHECK_FLOOR_WIDTH])
+    y = np.concatenate([[back, face - r], corner_y, [face], floor_y])
+    z = np.concatenate([[top, top], corner_z, [top + r], [depth, depth]])
+    return _finish(y, z, name, params, (depth, None))
+
+
+def check_flangeways(start: float, end: float, params: ScProfiles) -> list[tuple[float, float]]:
+    """(x, flangeway) [m] of the check rail slices: the flared ends open the flangeway by
+    ``check_flare_opening``, linearly over ``check_flare_length``, sliced every
+    ``CHECK_FLARE_STEP`` (the contact blends the tables of neighbouring slices, so a face that
+    moves sideways needs slices close enough that one step moves it ≤ 2 mm)."""
+    length = min(params.check_flare_length, 0.5 * (end - start))
+    n = max(math.ceil(length / CHECK_FLARE_STEP), 1)
+    ramp = np.linspace(0.0, length, n + 1)
+    opening = params.check_flare_opening * (1.0 - ramp / length)
+    x = np.concatenate([start + ramp, (end - ramp)[::-1]])
+    w = params.check_flangeway + np.concatenate([opening, opening[::-1]])
+    keep = np.concatenate([[True], np.diff(x) > 1e-9])
+    return [(float(a), float(b)) for a, b in zip(x[keep], w[keep], strict=True)]
 
 
 # ------------------------------------------------------------------ slices
@@ -634,7 +676,10 @@ def sc_slices(design: TurnoutDesign, params: ScProfiles | None = None) -> dict[s
             )
             result[name] = slices
         elif name in ("through_check_rail", "diverging_check_rail"):
-            result[name] = [(x, check_profile(head, label(name, x), params)) for x in (start, end)]
+            result[name] = [
+                (x, check_profile(head, label(name, x), params, w))
+                for x, w in check_flangeways(start, end, params)
+            ]
         else:
             result[name] = [(x, full_profile(head, label(name, x), params)) for x in (start, end)]
     return result

@@ -13,14 +13,15 @@ Curve = tuple[str, np.ndarray, np.ndarray]
 
 
 def robust_limits(
-    values: Iterable[np.ndarray], *, share: float = 0.5, reach: float = 2.0
+    values: Iterable[np.ndarray], *, share: float = 0.5, reach: float = 4.0
 ) -> tuple[float, float] | None:
     """Limits for the axis of ``values`` where some lie far out, else None (autoscale).
 
     The bulk is the range between the ``share`` and 100 − ``share`` percentiles (in percent of
-    the finite samples; its width at least 5 % of its magnitude); a side is clipped, at half a
-    bulk width beyond it, only where samples reach more than ``reach`` bulk widths beyond it.
-    A short spike is then left off, a peak that lasts (more samples than ``share`` %) is not."""
+    the finite samples; its width at least 5 % of its magnitude). A side is clipped, at half a
+    bulk width beyond the bulk, only where samples reach more than ``reach`` bulk widths beyond
+    it, i.e. where they would squeeze the bulk into a fifth of the axis: a physical peak (P1
+    at the nose) stays on the axes, a numerical spike many times larger is left off."""
     parts = [np.asarray(v, dtype=float).ravel() for v in values]
     v = np.concatenate(parts) if parts else np.empty(0)
     v = v[np.isfinite(v)]

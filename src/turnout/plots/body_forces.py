@@ -21,9 +21,9 @@ from turnout.plots._common import new_figure, save_png
 from turnout.plots._scale import Curve, apply_robust_limits
 
 STYLES: tuple[Any, ...] = (
-    "-", "--", ":", "-.", (0, (5, 1)), (0, (3, 1, 1, 1, 1, 1)), (0, (1, 3)), (0, (8, 2, 2, 2)),
+    "-", "--", ":", "-.", (0, (1, 1)), (0, (6, 2, 1, 2, 1, 2)), (0, (10, 3)), (0, (3, 3, 1, 3)),
 )  # fmt: skip
-"""Line styles given to the rail bodies in the order they are met."""
+"""Line styles given to the rail bodies under a wheel in the order they are met."""
 KINDS = (
     ("check", "check"), ("wing", "wing"), ("crossing", "nose"), ("switch", "switch"),
     ("stock", "stock"), ("closure", "closure"), ("behind", "rail behind"), ("front", "front"),
@@ -77,15 +77,15 @@ def _window(x: np.ndarray, xlim: tuple[float, float] | None) -> np.ndarray:
 
 
 def _bodies_drawn(
-    runs: Mapping[str, xr.Dataset], wheels: Sequence[str], xlim: tuple[float, float] | None
+    runs: Mapping[str, xr.Dataset], wheel: str, xlim: tuple[float, float] | None
 ) -> list[str]:
+    """The rail bodies ``wheel`` touches inside ``xlim`` in any of ``runs``, in order met."""
     names: dict[str, None] = {}
     for ds in runs.values():
-        for wheel in wheels:
-            keep = _window(ds["wheel_x"].sel(wheel=wheel).values, xlim)
-            for name, curve in forces_per_body(ds, wheel).items():
-                if np.isfinite(curve[keep]).any():
-                    names[name] = None
+        keep = _window(ds["wheel_x"].sel(wheel=wheel).values, xlim)
+        for name, curve in forces_per_body(ds, wheel).items():
+            if np.isfinite(curve[keep]).any():
+                names[name] = None
     return list(names)
 
 
@@ -99,18 +99,21 @@ def plot_forces_per_body(
 ) -> Path:
     """Q (top) and Y (bottom) [kN] on each rail body under the left (left column) and right
     wheel of ``axle`` (1 = leading) against the wheel's model x [m]; one colour per run (label →
-    dataset), one line style per rail body, the wheel's total thin and pale. ``xlim`` [m]
-    restricts the drawn stretch (a panel of the turnout). Runs without per-body forces draw
-    their totals only."""
+    dataset, named in the figure's legend), one line style per rail body (named in the legend
+    of its wheel's column), the wheel's total thin and pale. ``xlim`` [m] restricts the drawn
+    stretch (a panel of the turnout). Runs without per-body forces draw their totals only. A
+    rare spike is left off the axes and named in a note (see
+    :func:`turnout.plots._scale.robust_limits`)."""
     wheels = (f"axle{axle}_left", f"axle{axle}_right")
-    bodies = _bodies_drawn(runs, wheels, xlim)
-    styles = {name: STYLES[i % len(STYLES)] for i, name in enumerate(bodies)}
+    bodies = [_bodies_drawn(runs, wheel, xlim) for wheel in wheels]
+    short = short_body_names([b for names in bodies for b in dict.fromkeys(names)])
     figure = new_figure((11.0, 7.5))
     axes = figure.subplots(2, 2, sharex=True, sharey="row")
     colours = [f"C{i % 10}" for i in range(len(runs))]
     drawn: dict[tuple[int, int], list[Curve]] = {(r, c): [] for r in (0, 1) for c in (0, 1)}
-    for colour, (label, ds) in zip(colours, runs.items(), strict=True):
-        for column, wheel in enumerate(wheels):
+    for column, wheel in enumerate(wheels):
+        styles = {name: STYLES[i % len(STYLES)] for i, name in enumerate(bodies[column])}
+        for colour, (label, ds) in zip(colours, runs.items(), strict=True):
             x = ds["wheel_x"].sel(wheel=wheel).values
             keep = _window(x, xlim)
             for row, variable in enumerate(("Q", "Y")):
@@ -119,20 +122,26 @@ def plot_forces_per_body(
                 thin = {"lw": 0.6, "alpha": 0.45} if per_body else {"lw": 1.0}
                 axes[row, column].plot(x[keep], total, "-", color=colour, **thin)
                 drawn[row, column].append((label, x[keep], total))
-                for name, curve in per_body.items():
-                    if name in styles:
+                for name in styles:
+                    if name in per_body:
+                        curve = 1e-3 * per_body[name][keep]
                         axes[row, column].plot(
-                            x[keep], 1e-3 * curve[keep], linestyle=styles[name], color=colour,
-                            lw=1.1,
-                        )  # fmt: skip
-                        drawn[row, column].append((label, x[keep], 1e-3 * curve[keep]))
-    for row in (0, 1):
-        apply_robust_limits([(axes[row, c], drawn[row, c]) for c in (0, 1)], "kN")
-    for column, wheel in enumerate(wheels):
+                            x[keep], curve, linestyle=styles[name], color=colour, lw=1.1
+                        )
+                        drawn[row, column].append((label, x[keep], curve))
+        if styles:
+            handles = [
+                Line2D([], [], color="k", linestyle=style, lw=1.1, label=short[name])
+                for name, style in styles.items()
+            ]
+            handles.append(Line2D([], [], color="k", lw=0.6, alpha=0.45, label="wheel total"))
+            axes[0, column].legend(handles=handles, loc="upper right", fontsize=7)
         axes[0, column].set_title(f"{wheel.replace('_', ' ')} wheel", fontsize=10)
         axes[1, column].set_xlabel("x of the wheel from the switch toe [m]")
         for row in (0, 1):
             axes[row, column].grid(alpha=0.3)
+    for row in (0, 1):
+        apply_robust_limits([(axes[row, c], drawn[row, c]) for c in (0, 1)], "kN")
     axes[0, 0].set_ylabel("Q, vertical force on the rail [kN]")
     axes[1, 0].set_ylabel("Y, lateral force on the rail [kN]\n(+ outwards)")
     if xlim is not None:
@@ -140,12 +149,6 @@ def plot_forces_per_body(
     handles = [
         Line2D([], [], color=c, lw=2, label=label) for c, label in zip(colours, runs, strict=True)
     ]
-    short = short_body_names(bodies)
-    handles += [
-        Line2D([], [], color="k", linestyle=styles[b], lw=1.1, label=short[b]) for b in bodies
-    ]
-    if bodies:
-        handles.append(Line2D([], [], color="k", lw=0.6, alpha=0.45, label="wheel total"))
     figure.legend(
         handles=handles, loc="outside lower center", ncol=min(len(handles), 8), fontsize=8
     )

@@ -39,7 +39,7 @@ def plot_wheel_rail_forces(
             y_axes.plot(x, 1e-3 * ds["Y"].sel(wheel=wheel).values[keep], style, lw=1.0)
     q_axes.set_ylabel("Q, vertical force on the rail [kN]")
     y_axes.set_ylabel("Y, lateral force on the rail [kN]\n(+ outwards)")
-    y_axes.set_xlabel(f"position of axle {axle} along the track [m]")
+    y_axes.set_xlabel("x of the wheels from the switch toe [m]")
     q_axes.legend(fontsize=7, ncol=2)
     for axes in (q_axes, y_axes):
         axes.grid(alpha=0.3)
@@ -78,7 +78,7 @@ def plot_rail_displacement(
             lateral.plot(x, 1e3 * u.sel(direction="y").values[keep], style, **line)
     vertical.set_ylabel("vertical rail displacement [mm]\n(z down)")
     lateral.set_ylabel("lateral rail displacement [mm]\n(y right)")
-    lateral.set_xlabel(f"position of axle {axle} along the track [m]")
+    lateral.set_xlabel("x of the wheels from the switch toe [m]")
     vertical.invert_yaxis()
     vertical.legend(fontsize=7, ncol=2)
     for axes in (vertical, lateral):

@@ -56,14 +56,14 @@ def panel_figures(
 ) -> dict[str, float | None]:
     """Over ``span`` [m]: peak Q [N] of both leading wheels (``peak_Q_<wheel>_N``) and, with a
     ``reference`` run, the RMS difference of Q to it (interpolated on the reference's
-    positions) relative to its static wheel load (``rms_dQ_<wheel>_rel``)."""
+    positions, where both runs are) relative to its static wheel load (``rms_dQ_<wheel>_rel``)."""
     figures: dict[str, float | None] = {}
     for wheel in LEADING:
         x, q = _leg(ds, wheel, span)
         figures[f"peak_Q_{wheel}_N"] = float(q.max()) if q.size else None
         if reference is None or reference is ds or q.size == 0:
             continue
-        x_ref, q_ref = _leg(reference, wheel, span)
+        x_ref, q_ref = _leg(reference, wheel, (max(span[0], x.min()), min(span[1], x.max())))
         if x_ref.size > 1:
             diff = np.interp(x_ref, x, q) - q_ref
             rms = float(np.sqrt(np.mean(diff**2)))
@@ -130,36 +130,42 @@ def route_agreement(
     return out
 
 
-def _check(route: str, target: str, value: float | None, limit: float, *, strict: bool,
-           missing: str) -> dict[str, Any]:  # fmt: skip
+def _check(
+    where: Mapping[str, str], target: str, value: float | None, limit: float, *, strict: bool,
+    missing: str,
+) -> dict[str, Any]:  # fmt: skip
+    """One target check: ``where`` (route, subject, peak), its text, the difference found, its
+    limit and the verdict: ``passed`` True / False / None (not evaluated) and ``note``."""
     if value is None:
         passed, note = None, f"not evaluated: {missing}"
     else:
         passed = abs(value) < limit if strict else abs(value) <= limit
         note = "met" if passed else "MISSED"
-    return {"route": route, "target": target, "value": value, "limit": limit, "passed": passed,
+    return {**where, "target": target, "value": value, "limit": limit, "passed": passed,
             "note": note}  # fmt: skip
 
 
 def peak_targets(route: str, entries: Mapping[str, Mapping[str, Any]]) -> list[dict[str, Any]]:
     """The target checks of peak Q at the crossing (P1 and P2) of each formulation run against
-    fe: within 5 % (cosim, modal, modal-complex), 10 % (corunning)."""
+    fe: within 5 % (cosim, modal, modal-complex), 10 % (corunning); ``subject`` the formulation."""
     checks = []
     for name, limit in PEAK_TOLERANCE.items():
         if name not in entries:
             continue
         rel = entries[name].get("relative to fe")
-        missing = "no fe run" if rel is None else "no peak (run outside the crossing window?)"
+        missing = "no fe run" if rel is None else "no peak (a run misses the crossing window)"
         for peak in PEAKS:
             target = f"{peak} at the crossing, {name} within {limit:.0%} of fe"
             value = None if rel is None else rel[peak]
-            checks.append(_check(route, target, value, limit, strict=False, missing=missing))
+            where = {"route": route, "subject": name, "peak": peak}
+            checks.append(_check(where, target, value, limit, strict=False, missing=missing))
     return checks
 
 
 def cutoff_targets(route: str, entries: Mapping[str, Mapping[str, Any]]) -> list[dict[str, Any]]:
     """The target checks of the cut-off study: Q at the crossing (P1 and P2) changes by less
-    than 3 % from 750 Hz to 2000 Hz (relative to 2000 Hz); none unless both were run."""
+    than 3 % from 750 Hz to 2000 Hz (relative to 2000 Hz); none unless both were run;
+    ``subject`` "modal cut-off"."""
     by_cutoff = {float(e["cutoff_hz"]): e for e in entries.values() if "cutoff_hz" in e}
     low, high = CUTOFF_PAIR_HZ
     if low not in by_cutoff or high not in by_cutoff:
@@ -170,8 +176,9 @@ def cutoff_targets(route: str, entries: Mapping[str, Mapping[str, Any]]) -> list
             f"{peak} at the crossing changes < {CUTOFF_TOLERANCE:.0%} from {low:g} to {high:g} Hz"
         )
         value = relative(by_cutoff[low]["crossing"][key], by_cutoff[high]["crossing"][key])
+        where = {"route": route, "subject": "modal cut-off", "peak": peak}
         checks.append(
-            _check(route, target, value, CUTOFF_TOLERANCE, strict=True, missing="no peak")
+            _check(where, target, value, CUTOFF_TOLERANCE, strict=True, missing="no peak")
         )
     return checks
 
@@ -231,6 +238,10 @@ def agreement_rows(numbers: Mapping[str, Any]) -> list[tuple[str, str]]:
             continue
         for label, entry in entries.items():
             rel = entry.get("relative to fe", {})
+            peaks = (entry["crossing"]["P1_N"], entry["switch transition"]["peak_Q_N"])
+            if all(p is None for p in peaks):
+                rows.append((f"{group} {label}", "no peaks: the run misses the turnout's panels"))
+                continue
             parts = [
                 f"P1 {kilonewtons(entry['crossing']['P1_N'])}",
                 f"P2 {kilonewtons(entry['crossing']['P2_N'])}",

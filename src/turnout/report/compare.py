@@ -24,6 +24,13 @@ from turnout.simulation.case import FORMULATION_NAMES, Case, load_case
 ROUTES = ("through", "diverging")
 CUTOFFS_HZ = (100.0, 250.0, 500.0, 750.0, 1000.0, 2000.0)
 CASES = Path("cases")
+CUTOFF_START_M = 36.0
+CUTOFF_DISTANCE_M = 14.0
+"""The cut-off study's stretch (leading axle from 36 m to 50 m): the crossing panel, where
+Fig 15 compares Q, after 4 m of run-in from the static start on the closure rails."""
+COST_CPU_S_PER_S = {"cosim": 170.0, "fe": 105.0, "modal-complex": 80.0, "modal": 62.0,
+                    "corunning": 30.0}  # fmt: skip
+"""Rough coupled costs on the turnout (README): the longest runs are submitted first."""
 
 
 @dataclass(frozen=True)
@@ -47,13 +54,6 @@ def route_case(route: str, quick: bool, cases_dir: Path = CASES) -> Case:
             model_set={"length": 40.0}, start_m=27.0, distance_m=0.3, every=5,
             source=f"quick ({route})",
         )  # fmt: skip
-    if route == "diverging":
-        raise InputError(
-            "--route",
-            route,
-            "through: the diverging route needs the switch and crossing geometry of the "
-            "diverging rails (not built yet)",
-        )
     files = sorted(cases_dir.glob(f"{route}-*.toml"))
     if not files:
         raise InputError("--route", route, f"a case file {cases_dir}/{route}-*.toml")
@@ -83,8 +83,10 @@ def plan(
             label = f"{route}-{name}"
             tasks.append(Task(label, route, name, None, case, out / f"{label}.nc"))
         if route == "through":
+            stretch = base if quick else replace(base, start_m=CUTOFF_START_M,
+                                                 distance_m=CUTOFF_DISTANCE_M)  # fmt: skip
             for cutoff in cutoffs_hz:
-                case = replace(base, formulation="modal", options={"cutoff_hz": float(cutoff)})
+                case = replace(stretch, formulation="modal", options={"cutoff_hz": float(cutoff)})
                 label = f"{route}-modal-cutoff-{cutoff:g}Hz"
                 tasks.append(Task(label, route, "modal", float(cutoff), case, out / f"{label}.nc"))
     return tasks
@@ -166,9 +168,14 @@ def run_tasks(
             cluster = LocalCluster(
                 n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None
             )
-        client = Client(scheduler or cluster)
+        client = _connect(Client, scheduler) if cluster is None else Client(cluster)
         try:
-            futures = {client.submit(run_task, task, pure=False): i for i, task in enumerate(tasks)}
+            # longest first, so that the last task to finish is a short one (Dask takes them
+            # in submission order; `priority` makes it so on a busy remote cluster too)
+            futures = {
+                client.submit(run_task, task, pure=False, priority=-i): tasks.index(task)
+                for i, task in enumerate(sorted(tasks, key=_expected_cost, reverse=True))
+            }
             results: list[dict[str, Any] | None] = [None] * len(tasks)
             for done, future in enumerate(as_completed(futures), start=1):
                 results[futures[future]] = future.result()
@@ -179,3 +186,26 @@ def run_tasks(
             if cluster is not None:
                 cluster.close()
     return [r for r in results if r is not None]
+
+
+def _expected_cost(task: Task) -> float:
+    """Expected CPU seconds of ``task``: simulated time × a rough cost per simulated second."""
+    simulated = task.case.distance_m / task.case.speed_m_per_s
+    return simulated * COST_CPU_S_PER_S.get(task.formulation, 100.0)
+
+
+SCHEDULER_TIMEOUT_S = 10.0
+
+
+def _connect(client_type: Any, address: str | None) -> Any:
+    """A client of the scheduler at ``address``; an unreachable one is an input error (no
+    silent fallback to a local cluster: a user who names a cluster means to use it)."""
+    try:
+        return client_type(address, timeout=f"{SCHEDULER_TIMEOUT_S:g}s")
+    except (OSError, TimeoutError, ValueError) as error:
+        raise InputError(
+            "--scheduler",
+            address,
+            f"the address of a running Dask scheduler, e.g. tcp://host:8786 (could not "
+            f"connect within {SCHEDULER_TIMEOUT_S:g} s: {type(error).__name__})",
+        ) from None

@@ -13,7 +13,6 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import xarray as xr
 
 from turnout.atomic import write_text
@@ -49,13 +48,21 @@ def group_runs(
     return routes, cutoffs
 
 
-def reached_span(
+def panel_limits(
     runs: Mapping[str, xr.Dataset], span: tuple[float, float]
 ) -> tuple[float, float] | None:
-    """``span`` [m] if the leading wheels of all ``runs`` reach it, else None (the whole run is
-    drawn: a short plain-line run lies outside the turnout's panels)."""
-    x = np.concatenate([ds["wheel_x"].sel(wheel="axle1_right").values for ds in runs.values()])
-    return span if x.min() <= span[0] and x.max() >= span[1] else None
+    """The part of ``span`` [m] the leading wheels of the ``runs`` reach (all of it where they
+    come within 2 % of its length of an end: on the diverging route's curve the inner wheel's
+    model x falls short of the arc length), or None where they reach less than a tenth of it
+    (a short plain-line run lies outside the turnout's panels: the whole run is drawn)."""
+    x = [ds["wheel_x"].sel(wheel=["axle1_left", "axle1_right"]).values for ds in runs.values()]
+    length = span[1] - span[0]
+    lo = max(span[0], min(float(v.min()) for v in x))
+    hi = min(span[1], max(float(v.max()) for v in x))
+    if hi - lo < 0.1 * length:
+        return None
+    slack = 0.02 * length
+    return (span[0] if lo - span[0] < slack else lo, span[1] if span[1] - hi < slack else hi)
 
 
 def route_figures(route: str, runs: Mapping[str, xr.Dataset], out: Path) -> list[Figure]:
@@ -64,7 +71,7 @@ def route_figures(route: str, runs: Mapping[str, xr.Dataset], out: Path) -> list
     not reach the panels."""
     figures: list[Figure] = []
     for name, span in PANELS.items():
-        limits = reached_span(runs, span)
+        limits = panel_limits(runs, span)
         stem = f"{route}_{name.split()[0]}"
         where = name if limits is not None else "whole run"
         figs = "8, 9" if name.startswith("switch") else "11, 12"
@@ -93,7 +100,7 @@ def cutoff_figure(
     in thin black where it was run (Fig 15)."""
     runs = {f"modal, {c:g} Hz": ds for c, ds in sorted(by_cutoff.items())}
     wheel = CROSSING_WHEEL.get(route, "axle1_right")
-    limits = reached_span(runs, PANELS["crossing panel"])
+    limits = panel_limits(runs, PANELS["crossing panel"])
     plot_wheel_force(
         runs, out / f"{route}_cutoff_forces.png", wheel=wheel, xlim=limits,
         reference=None if fe is None else ("fe", fe),
@@ -125,7 +132,7 @@ def write_report(
         if cutoffs[route]:
             figures.append(cutoff_figure(route, cutoffs[route], runs.get("fe"), out))
     numbers = comparison_numbers(routes, cutoffs, PANELS, nose_tip_x_m=nose_tip_x_m)
-    write_text(json.dumps(numbers, indent=2, sort_keys=True) + "\n", out / "agreement.json")
+    write_text(json.dumps(numbers, indent=2) + "\n", out / "agreement.json")
     write_text(page(summaries, figures, numbers, wall_s), out / "report.html")
     return out / "report.html"
 

@@ -48,24 +48,22 @@ def peaks_table(entries: Mapping[str, Mapping[str, Any]]) -> str:
 
 
 def rms_table(entries: Mapping[str, Mapping[str, Any]], panels: Sequence[str]) -> str:
-    """Per run and panel: peak Q [kN] and RMS difference of Q to fe [% of the static wheel
-    load] of both leading wheels."""
-    header = ["run"]
+    """Per run and leading wheel, per panel: peak Q [kN] and the RMS difference of Q to fe
+    [% of fe's static wheel load]."""
+    header = ["run", "wheel"]
     for panel in panels:
-        for wheel in LEADING:
-            header += [f"{panel}, {wheel}: peak Q", f"{panel}, {wheel}: RMS ΔQ / static"]
+        header += [f"{panel}: peak Q", f"{panel}: RMS ΔQ to fe / static load"]
     rows = []
     for label, entry in entries.items():
-        row = [label]
-        for panel in panels:
-            figures = entry[panel]
-            for wheel in LEADING:
-                rms = figures.get(f"rms_dQ_{wheel}_rel")
+        for wheel in LEADING:
+            row = [label, wheel]
+            for panel in panels:
+                rms = entry[panel].get(f"rms_dQ_{wheel}_rel")
                 row += [
-                    kilonewtons(figures.get(f"peak_Q_{wheel}_N")),
+                    kilonewtons(entry[panel].get(f"peak_Q_{wheel}_N")),
                     "–" if rms is None else f"{100 * rms:.2f} %",
                 ]
-        rows.append(row)
+            rows.append(row)
     return html_table(header, rows)
 
 

@@ -5,7 +5,8 @@ Dims: ``time`` (recorded steps), ``wheel`` (axle1_left, axle1_right, … axle4_r
 spin), ``direction`` (y, z) and ``dof`` (the vehicle's 35 dofs). Coordinates on time: the
 leading axle's arc length ``x_front`` [m] along the route from the switch toe; per wheel its
 arc length ``wheel_s`` and model abscissa ``wheel_x`` [m] (they differ on the diverging route's
-curve) and the rail body carrying it. Units in each variable's ``units`` attribute, signs in ``description``.
+curve) and the rail body carrying it. Units in each variable's ``units`` attribute, signs in
+``description``.
 """
 
 from __future__ import annotations

@@ -60,7 +60,8 @@ nose tip (no running surface before it). ``crossing_rail`` profiles are in the t
 right-side axes; for the diverging route's left wheel the V nose is used as it is: it is
 symmetric about its mid-line and its other flank is the diverging gauge line, so in the
 diverging left wheel's axes the same profile data lie with their origin on the diverging rail
-line (offset 0). The *primary* body (first in :meth:`RouteRails.bodies_at`) is the running body (not a check rail)
+line (offset 0). The *primary* body (first in :meth:`RouteRails.bodies_at`) is the running
+body (not a check rail)
 with the smallest ``|offset_m|``, ties going to the body of the route's own side of
 :data:`~turnout.design.sc_profiles.BODY_SIDES`: the route line's body (switch rail at the toe,
 crossing rail from the nose tip, the wing rail between the throat and the nose tip).
@@ -115,8 +116,9 @@ class SideTable:
     """Bodies within reach of one wheel side, piecewise constant in x, for a time loop.
 
     Interval k is ``x[k] <= x < x[k + 1]``; its slots j = 0, 1 (module docstring) hold the body
-    index ``index[k, j]`` into ``names`` (−1: none; at least one slot holds a body) whose offset [m] is linear from ``offset_start[k,
-    j]`` at ``x[k]`` to ``offset_end[k, j]`` at ``x[k + 1]``. Outside ``x[0] … x[-1]`` no body.
+    index ``index[k, j]`` into ``names`` (−1: none; at least one slot holds a body) whose
+    offset [m] is linear from ``offset_start[k, j]`` at ``x[k]`` to ``offset_end[k, j]`` at
+    ``x[k + 1]``. Outside ``x[0] … x[-1]`` no body.
     """
 
     x: FloatArray

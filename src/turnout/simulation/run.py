@@ -41,6 +41,7 @@ from turnout.contact.profiles import (
     manchester_rail,
     manchester_wheel,
     read_simpack_profile,
+    with_flange_back,
 )
 from turnout.contact.wheel_rail import (
     C_N,
@@ -183,9 +184,10 @@ def _tuning_positions(
 
 def profiles_of(case: Case) -> tuple[Profile, Profile]:
     """Wheel and rail profiles of ``case``: its files or the bundled S1002 and UIC60, the
+    wheel with its flange back face (:func:`with_flange_back`, for check rails), the
     rail inclined by ``case.rail_inclination`` (the bundled rail comes inclined 1:40 and is
     set upright first)."""
-    wheel = (
+    wheel = with_flange_back(
         read_simpack_profile(case.wheel_profile, "wheel")
         if case.wheel_profile
         else manchester_wheel()

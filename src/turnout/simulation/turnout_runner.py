@@ -44,10 +44,10 @@ class MultiBodyRunner(Runner):
     Pair p = 2·wheel + slot (the two slots of :meth:`RouteRails.table`: a slot follows a
     running line, either may be empty). The contact points handed to the track are the active
     pairs, or, for ``corunning`` (which needs the same points every step, its chains travelling
-    with the slots), all 16, an inactive pair lying on its wheel's other body with zero force. Wheel totals (Q, Y, wheelset forces and
-    moments about the axle centre) are the sums over the wheel's pairs; per-wheel contact
-    details (normal forces, contact positions, creepages, rail motion) are those of its
-    pair carrying the larger Q.
+    with the slots), all 16, an inactive pair lying on its wheel's other body with zero force.
+    Wheel totals (Q, Y, wheelset forces and moments about the axle centre) are the sums over
+    the wheel's pairs; per-wheel contact details (normal forces, contact positions, creepages,
+    rail motion) are those of its pair carrying the larger Q.
     """
 
     # a wheel may hang above a lowered switch rail by up to mm, and touch a second body
