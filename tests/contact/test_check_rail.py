@@ -10,8 +10,8 @@ import pytest
 
 from turnout.contact.geometry import GAMMA, SEP
 from turnout.contact.profiles import FLANGE_BACK_LEAN, manchester_wheel, with_flange_back
-from turnout.contact.slices import RailSlices
 from turnout.contact.sliced_contact import SlicedContact
+from turnout.contact.slices import RailSlices
 from turnout.design.sc_profiles import ScProfiles, check_profile, rail_head
 
 PARAMS = ScProfiles()

@@ -328,8 +328,8 @@ def with_flange_back(wheel: Profile, top: float = -0.03) -> Profile:
     from the horizontal instead of 90°: the contact search measures vertical gaps, which it
     turns into normal approach by the contact angle, and needs the contact point resolved by
     its 50 µm sampling on the check rail's rounded corner; the normal then tilts 6° from the
-    horizontal (a check rail force N lifts the wheel by 0.1 N). A profile that already rises above the tread level at its gauge end
-    is returned unchanged."""
+    horizontal (a check rail force N lifts the wheel by 0.1 N). A profile that already rises
+    above the tread level at its gauge end is returned unchanged."""
     if wheel.kind != "wheel":
         raise InputError("wheel", wheel.name, "a wheel profile")
     y0, z0 = float(wheel.y[0]), float(wheel.z[0])
