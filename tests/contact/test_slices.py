@@ -186,3 +186,25 @@ def test_sliced_wheel_contact_matches_wheel_contact(
     assert higher[2] < total[2]
     _, outside = contact.evaluate(1, 0.5, ws, speed=30.0)
     assert outside[T_STATUS] == 2
+
+
+def test_cached_table_reads_back_what_it_built(tmp_path: Path) -> None:
+    from turnout.contact.profiles import manchester_wheel
+    from turnout.contact.sampling import sample
+    from turnout.contact.table import build_table, cached_table
+
+    wheel = sample(manchester_wheel(), 5e-5)
+    rail = sample(manchester_rail(), 5e-5)
+    built = build_table(wheel, rail, (-0.015, -0.005), n_phi=5)
+    first = cached_table(wheel, rail, (-0.015, -0.005), n_phi=5, cache_dir=tmp_path)
+    again = cached_table(wheel, rail, (-0.015, -0.005), n_phi=5, cache_dir=tmp_path)
+    np.testing.assert_array_equal(first.data, built.data)
+    np.testing.assert_array_equal(again.data, built.data)
+    assert (again.dy0, again.ddy, again.phi0, again.dphi, again.split) == (
+        built.dy0, built.ddy, built.phi0, built.dphi, built.split,
+    )  # fmt: skip
+    assert len(list(tmp_path.glob("*.npz"))) == 1
+    cached_table(wheel, rail, (-0.015, -0.004), n_phi=5, cache_dir=tmp_path)  # another grid
+    (next(tmp_path.glob("*.npz"))).write_bytes(b"damaged")
+    cached_table(wheel, rail, (-0.015, -0.005), n_phi=5, cache_dir=tmp_path)  # rebuilt
+    assert len(list(tmp_path.glob("*.npz"))) == 2

@@ -68,7 +68,7 @@ def test_an_unreachable_scheduler_is_a_clear_error(tmp_path):
 def test_the_cutoff_study_runs_over_the_crossing_panel(tmp_path):
     tasks = plan(["through"], ["fe"], [750.0], tmp_path)
     study = [t for t in tasks if t.cutoff_hz is not None]
-    assert [t.case.start_m for t in study] == [36.0]
+    assert [t.case.start_m for t in study] == [40.0]
     assert study[0].case.start_m + study[0].case.distance_m >= 50.0  # past the crossing
     assert tasks[0].case.start_m == -25.0 and tasks[0].case.route == "through"
     (diverging,) = plan(["diverging"], ["fe"], [750.0], tmp_path)  # no study there

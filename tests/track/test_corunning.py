@@ -297,3 +297,28 @@ def test_bad_input_is_named(line, table):
         CoRunning(build_turnout(), table=table)
     with pytest.raises(InputError, match="dt"):
         CoRunning.from_table(table, dt=0.0)
+
+
+def test_cached_tuning_reads_back_the_same_table(line, table, tmp_path):
+    from turnout.track.corunning_tuning import cached_tuning
+
+    model, matrices = line
+    first = cached_tuning(
+        model, rails=[RAIL], positions=POSITIONS, matrices=matrices, cache_dir=tmp_path
+    )
+    assert len(list(tmp_path.glob("*.npz"))) == 1
+    np.testing.assert_array_equal(first.rail(RAIL).parameters, table.rail(RAIL).parameters)
+    again = cached_tuning(
+        model, rails=[RAIL], positions=POSITIONS, matrices=matrices, cache_dir=tmp_path
+    )
+    np.testing.assert_array_equal(again.rail(RAIL).parameters, first.rail(RAIL).parameters)
+    assert again.options == first.options  # read back (the tuning time recorded once)
+    # other positions or options are another table
+    cached_tuning(
+        model, rails=[RAIL], positions=POSITIONS[:3], matrices=matrices, cache_dir=tmp_path
+    )
+    cached_tuning(
+        model, rails=[RAIL], positions=POSITIONS, matrices=matrices, cache_dir=tmp_path,
+        fmax_hz=800.0,
+    )  # fmt: skip
+    assert len(list(tmp_path.glob("*.npz"))) == 3

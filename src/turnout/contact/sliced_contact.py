@@ -44,7 +44,7 @@ from turnout.contact.model import Material
 from turnout.contact.profiles import Profile
 from turnout.contact.sampling import SampledProfile, sample
 from turnout.contact.slices import RailSlices
-from turnout.contact.table import ContactTable, build_table, table_lookup
+from turnout.contact.table import ContactTable, cached_table, table_lookup
 from turnout.contact.wheel_rail import (
     N_CAND,
     N_PARAMS,
@@ -227,7 +227,7 @@ class SlicedContact:
         if not 0 <= i < len(self.slices):
             raise InputError("slice index", i, f"0 … {len(self.slices) - 1}")
         if i not in self._tables:
-            self._tables[i] = build_table(
+            self._tables[i] = cached_table(
                 self.wheel, self.sampled_rail(i), self.dy_range, self.phi_max, self.ddy,
                 self.n_phi, self.split,
             )  # fmt: skip

@@ -18,7 +18,9 @@ Outside the grid the lookup clamps to the edge and returns status 1.
 from __future__ import annotations
 
 import math
+import zipfile
 from dataclasses import dataclass
+from pathlib import Path
 
 import numba
 import numpy as np
@@ -159,3 +161,56 @@ def build_table(
     _build(w, r, wheel.y0, wheel.h, rail.y0, rail.h, low, ddy, n_dy, -phi_max, dphi, n_phi,
            split, data)  # fmt: skip
     return ContactTable(data, low, ddy, -phi_max, dphi, split, wheel.name, rail.name)
+
+
+TABLE_FORMAT = "turnout-contact-table-1"
+
+
+def cached_table(
+    wheel: SampledProfile,
+    rail: SampledProfile,
+    dy_range: tuple[float, float],
+    phi_max: float = 0.02,
+    ddy: float = 1.0e-4,
+    n_phi: int = 41,
+    split: float | None = None,
+    cache_dir: Path | None = None,
+) -> ContactTable:
+    """:func:`build_table` with a disk cache keyed by the sampled profiles and the grid.
+
+    A turnout run builds ~70 tables of the switch, crossing and check rail sections at ~0.1 s
+    each, most of them the same in every run; they are read back (~5 ms) instead. The key is a
+    sha256 of both profiles' sampled heights, slopes and curvatures and of the grid; files are
+    written atomically, and a damaged or foreign one is built again. ``cache_dir`` None:
+    ``contact`` beside the modes' cache folder (``$TURNOUT_CACHE_DIR/../contact`` or
+    ``~/.cache/turnout/contact``).
+    """
+    import hashlib
+
+    from turnout.analysis.modal_cache import default_cache_dir
+    from turnout.atomic import write_npz
+
+    h = hashlib.sha256(TABLE_FORMAT.encode())
+    for profile in (wheel, rail):
+        h.update(np.array([profile.y0, profile.h], dtype="<f8").tobytes())
+        for values in (profile.z, profile.slope, profile.curvature):
+            h.update(np.ascontiguousarray(values, dtype="<f8").tobytes())
+    grid = (*dy_range, phi_max, ddy, n_phi, math.nan if split is None else split)
+    h.update(np.array(grid, dtype="<f8").tobytes())
+    folder = Path(cache_dir) if cache_dir is not None else default_cache_dir().parent / "contact"
+    path = folder / f"{h.hexdigest()[:40]}.npz"
+    try:
+        with np.load(path, allow_pickle=False) as stored:
+            if str(stored["format"]) == TABLE_FORMAT:
+                g = stored["grid"]
+                return ContactTable(
+                    np.array(stored["data"]), float(g[0]), float(g[1]), float(g[2]),
+                    float(g[3]), float(g[4]), wheel.name, rail.name,
+                )  # fmt: skip
+    except (OSError, KeyError, ValueError, zipfile.BadZipFile, EOFError):
+        pass  # built below
+    table = build_table(wheel, rail, dy_range, phi_max, ddy, n_phi, split)
+    folder.mkdir(parents=True, exist_ok=True)
+    grid_out = np.array([table.dy0, table.ddy, table.phi0, table.dphi, table.split])
+    write_npz(path, format=np.array(TABLE_FORMAT), grid=grid_out, data=table.data)
+    return table

@@ -24,10 +24,11 @@ from turnout.simulation.case import FORMULATION_NAMES, Case, load_case
 ROUTES = ("through", "diverging")
 CUTOFFS_HZ = (100.0, 250.0, 500.0, 750.0, 1000.0, 2000.0)
 CASES = Path("cases")
-CUTOFF_START_M = 36.0
-CUTOFF_DISTANCE_M = 14.0
-"""The cut-off study's stretch (leading axle from 36 m to 50 m): the crossing panel, where
-Fig 15 compares Q, after 4 m of run-in from the static start on the closure rails."""
+CUTOFF_START_M = 40.0
+CUTOFF_DISTANCE_M = 10.0
+"""The cut-off study's stretch (leading axle from 40 m to 50 m): the crossing panel, where
+Fig 15 compares Q, after 6 m of run-in from the static start on the closure rails before the
+throat (46.05 m)."""
 COST_CPU_S_PER_S = {"cosim": 170.0, "fe": 105.0, "modal-complex": 80.0, "modal": 62.0,
                     "corunning": 30.0}  # fmt: skip
 """Rough coupled costs on the turnout (README): the longest runs are submitted first."""

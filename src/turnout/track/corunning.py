@@ -63,7 +63,7 @@ from turnout.track.corunning_model import (
     PARAMETERS,
     receptance_of,
 )
-from turnout.track.corunning_tuning import TuningTable, tune_corunning
+from turnout.track.corunning_tuning import TuningTable, cached_tuning
 from turnout.track.integrators import GeneralizedAlpha
 from turnout.validation import require_positive
 
@@ -79,7 +79,7 @@ class CoRunning(TrackFormulation):
         dt: time step [s].
         table: a tuning table, or the path of one saved with :meth:`TuningTable.save`;
             default: tune ``model`` now with
-            :func:`~turnout.track.corunning_tuning.tune_corunning` on ``rails`` (default every
+            :func:`~turnout.track.corunning_tuning.cached_tuning` on ``rails`` (default every
             rail body) at ``positions`` over ``fmin_hz`` – ``fmax_hz``.
         scheme: the integrator (default Newmark's average acceleration).
     """
@@ -107,7 +107,7 @@ class CoRunning(TrackFormulation):
         if table is None:
             if model is None:
                 raise InputError("model", None, "an FE model to tune to, or a tuning table")
-            table = tune_corunning(
+            table = cached_tuning(
                 model,
                 rails=rails,
                 positions=positions,

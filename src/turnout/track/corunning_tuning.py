@@ -374,6 +374,57 @@ def tune_corunning(
     return TuningTable(f, tuned, model.name, options)
 
 
+def cached_tuning(
+    model: FEModel,
+    *,
+    rails: Sequence[str] | None = None,
+    positions: Mapping[str, ArrayLike] | ArrayLike | None = None,
+    matrices: SystemMatrices | None = None,
+    cache_dir: str | Path | None = None,
+    **options: float,
+) -> TuningTable:
+    """:func:`tune_corunning` with a disk cache: the table of the same FE matrices (M, C, K),
+    rails, positions and options is read back instead of tuned again (a turnout's ~50 s).
+
+    The key is a sha256 of :func:`~turnout.analysis.modal_cache.matrix_hash` of the matrices
+    and of the rails, positions and options; ``cache_dir`` None is the modes' cache folder's
+    sibling ``corunning`` (``$TURNOUT_CACHE_DIR/../corunning`` or ``~/.cache/turnout/corunning``).
+    Files are written atomically; a damaged one is tuned again and replaced.
+    """
+    import hashlib
+    import json
+
+    from turnout.analysis.modal_cache import default_cache_dir, matrix_hash
+
+    matrices = matrices or assemble(model)
+    names = tuple(model.rail_names if rails is None else rails)
+    where = {name: _positions_on(model, name, positions) for name in names}
+    h = hashlib.sha256(matrix_hash(matrices.M, matrices.C, matrices.K).encode())
+    h.update(json.dumps(sorted(options.items())).encode())
+    for name in names:
+        h.update(name.encode())
+        h.update(np.ascontiguousarray(where[name], dtype="<f8").tobytes())
+    folder = Path(cache_dir) if cache_dir is not None else default_cache_dir().parent / "corunning"
+    path = folder / f"{h.hexdigest()[:32]}.npz"
+    if path.exists():
+        try:
+            table = TuningTable.load(path)
+            if table.model_name == model.name and set(table.rails) == set(names):
+                return table
+        except (OSError, KeyError, ValueError):
+            pass  # tuned again below
+    table = tune_corunning(
+        model,
+        rails=names,
+        positions=where,
+        matrices=matrices,
+        **options,  # type: ignore[arg-type]
+    )
+    folder.mkdir(parents=True, exist_ok=True)
+    table.save(path)
+    return table
+
+
 def _positions_on(
     model: FEModel, rail: str, positions: Mapping[str, ArrayLike] | ArrayLike | None
 ) -> FloatArray:

@@ -102,9 +102,15 @@ class ModalSuperposition(TrackFormulation):
         require_positive("cutoff_hz", cutoff_hz)
         if modes is None:
             modes = cached_eigenmodes_below(matrices.K, matrices.M, cutoff_hz, cache_dir)
-        keep = modes.frequencies_hz < cutoff_hz  # type: ignore[attr-defined]
-        self.frequencies_hz = np.asarray(modes.frequencies_hz)[keep]  # type: ignore[attr-defined]
-        self.shapes = np.ascontiguousarray(np.asarray(modes.shapes)[:, keep])  # type: ignore[attr-defined]
+        frequencies = np.asarray(modes.frequencies_hz)  # type: ignore[attr-defined]
+        shapes = np.asarray(modes.shapes)  # type: ignore[attr-defined]
+        keep = frequencies < cutoff_hz
+        n = int(keep.sum())
+        if keep[:n].all():  # ascending frequencies: a leading block, copied at most once
+            self.frequencies_hz, self.shapes = frequencies[:n], np.ascontiguousarray(shapes[:, :n])
+        else:
+            self.frequencies_hz = frequencies[keep]
+            self.shapes = np.ascontiguousarray(shapes[:, keep])
         return matrices
 
     def _start_slots(self, slots: SlotTable) -> None:
