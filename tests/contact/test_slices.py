@@ -105,6 +105,13 @@ def test_toml_slices(tmp_path: Path) -> None:
                     '[[slice]]\nposition_m = "x"\nprofile = "a.prr"\n')  # fmt: skip
     with pytest.raises(DeckError, match=r"nose\.toml:4: position_m"):
         read_slices(deck)
+    first = f'[[slice]]\nposition_m = 0.01\nprofile = "{folder / "nose_1.prr"}"\n'
+    deck.write_text(first + f'[[slice]]\nposition_m = 0.0\nprofile = "{folder / "nose_2.prr"}"\n')
+    with pytest.raises(DeckError, match=r"nose\.toml:4: position_m = 0\.0 does not increase"):
+        read_slices(deck)  # out of order
+    deck.write_text(first + "[[slice]]\nposition_m = 0.02\n")
+    with pytest.raises(DeckError, match=r"nose\.toml:4: profile must be a file name"):
+        read_slices(deck)  # a slice without its profile
 
 
 # ------------------------------------------------------------------ interpolation

@@ -73,11 +73,12 @@ class PairTables:
         self.body = np.full(n_pairs, -1, dtype=np.int64)
         self.lo = np.full(n_pairs, np.inf)
         self.hi = np.full(n_pairs, -np.inf)
+        self._stale = np.zeros(n_pairs, dtype=np.int64)
 
     def update(self, body: IntArray, x: FloatArray, active: NDArray[np.bool_]) -> None:
         """Windows of the active pairs (``body`` index into ``rails.names``) at ``x``."""
-        stale = active & ((body != self.body) | (x < self.lo) | (x >= self.hi))
-        for p in np.nonzero(stale)[0].tolist():
+        n = stale_pairs(active, body, x, self.body, self.lo, self.hi, self._stale)
+        for p in self._stale[:n].tolist():
             contact = self.contacts[int(body[p])]
             positions = contact.slices.positions
             if positions.size == 1:
@@ -98,6 +99,36 @@ class PairTables:
     def tables_built(self) -> int:
         """How many slice tables have been built so far."""
         return sum(len(c._tables) for c in self.contacts)
+
+
+@numba.njit(cache=True)
+def side_lookup(tx, tindex, tstart, tend, xq, body, offset):
+    """:meth:`~turnout.simulation.rails.SideTable.lookup` into ``body`` (n, 2) and ``offset``
+    (n, 2) for the positions ``xq`` (n,) (the table's arrays first): compiled, per step."""
+    last = tx.size - 1
+    for i in range(xq.size):
+        k = np.searchsorted(tx, xq[i], side="right") - 1
+        if k < 0 or k >= last:
+            for j in range(2):
+                body[i, j] = -1
+                offset[i, j] = 0.0
+            continue
+        w = (xq[i] - tx[k]) / (tx[k + 1] - tx[k])
+        for j in range(2):
+            b = tindex[k, j]
+            body[i, j] = b
+            offset[i, j] = tstart[k, j] + w * (tend[k, j] - tstart[k, j]) if b >= 0 else 0.0
+
+
+@numba.njit(cache=True)
+def stale_pairs(active, body, x, held, lo, hi, out):
+    """Pairs whose slice window must be refreshed into ``out``; returns how many."""
+    n = 0
+    for p in range(active.size):
+        if active[p] and (body[p] != held[p] or x[p] < lo[p] or x[p] >= hi[p]):
+            out[n] = p
+            n += 1
+    return n
 
 
 @numba.njit(cache=True)
@@ -186,4 +217,4 @@ def solve_pairs(
     return iterations, outside
 
 
-__all__ = ["PairTables", "solve_pairs"]
+__all__ = ["PairTables", "side_lookup", "solve_pairs"]

@@ -24,7 +24,7 @@ from turnout.contact.wheel_rail import (
 )
 from turnout.errors import InputError
 from turnout.simulation.coupling import pack_contact_inputs
-from turnout.simulation.multibody import solve_pairs
+from turnout.simulation.multibody import IntArray, side_lookup, solve_pairs
 from turnout.simulation.run import (
     SIDES,
     TOLERANCE_N,
@@ -75,6 +75,10 @@ class MultiBodyRunner(Runner):
         self.wheel_x = np.zeros(8)  # model x of each wheel (rails.wheel_x)
         self.wheel_s = np.zeros(8)  # path coordinate (arc length) of each wheel
         self.curved_route = sim.rails.radius_m is not None
+        self._side_tables = (sim.rails.table(0), sim.rails.table(1))
+        self._side_body = np.zeros((4, 2), dtype=np.int64)
+        self._side_offset = np.zeros((4, 2))
+        self._names: tuple[tuple[str, ...], IntArray] | None = None
         self.selected = np.arange(16)
         self._dofs = np.arange(32)
         self._seat_compliance: FloatArray | None = None
@@ -89,8 +93,10 @@ class MultiBodyRunner(Runner):
         offset = self.offset.reshape(8, 2)
         for side in (0, 1):
             x[side::2] = self.rails.wheel_x(side, path) if self.curved_route else path
-            index, off = self.rails.table(side).lookup(x[side::2])
-            body[side::2], offset[side::2] = index, off
+            t = self._side_tables[side]
+            side_lookup(t.x, t.index, t.offset_start, t.offset_end, x[side::2],
+                        self._side_body, self._side_offset)  # fmt: skip
+            body[side::2], offset[side::2] = self._side_body, self._side_offset
         active = self.body >= 0
         on_rails = active.reshape(8, 2).any(axis=1)
         if not on_rails.all():
@@ -105,11 +111,12 @@ class MultiBodyRunner(Runner):
         self.tables.update(self.body, self.pair_x, self.active)
         self.selected = np.arange(16) if self.all_points else np.nonzero(self.active)[0]
         self._dofs = np.stack([2 * self.selected, 2 * self.selected + 1], axis=1).ravel()
-        names = self.rails.names
-        return ContactPoints(
-            tuple(names[int(b)] for b in self.body[self.selected]),
-            self.pair_x[self.selected].copy(),
-        )
+        bodies = self.body[self.selected]
+        if self._names is None or not np.array_equal(self._names[1], bodies):
+            names = self.rails.names
+            self._names = (tuple(names[int(b)] for b in bodies), bodies.copy())
+        x = self.pair_x[self.selected]
+        return ContactPoints(self._names[0], x, np.zeros(x.size))
 
     def _expand(self, values: FloatArray) -> FloatArray:
         """Per point (n, 2) → per pair (16, 2), zero where no point."""
