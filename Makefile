@@ -37,6 +37,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/kernels.py
 	$(BIN)/python benchmarks/formulations.py --steps 3000
 	$(BIN)/python benchmarks/simulation.py --distance-m 1
+	$(BIN)/python benchmarks/compare_dask.py
 
 clean:
 	rm -rf $(VENV) results .pytest_cache .ruff_cache .mypy_cache
