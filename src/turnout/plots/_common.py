@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
@@ -32,3 +33,9 @@ def save_png(figure: Figure, path: str | Path, *, dpi: float = DPI) -> Path:
     finally:
         figure.clear()
     return target
+
+
+def within(x: np.ndarray, xlim: tuple[float, float] | None) -> tuple[np.ndarray, np.ndarray]:
+    """The positions inside ``xlim`` and their mask: the axes scale to the panel drawn."""
+    keep = np.ones(x.shape, dtype=bool) if xlim is None else (x >= xlim[0]) & (x <= xlim[1])
+    return x[keep], keep

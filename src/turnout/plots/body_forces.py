@@ -17,7 +17,7 @@ import numpy as np
 import xarray as xr
 from matplotlib.lines import Line2D
 
-from turnout.plots._common import new_figure, save_png
+from turnout.plots._common import new_figure, save_png, within
 from turnout.plots._scale import Curve, apply_robust_limits
 
 STYLES: tuple[Any, ...] = (
@@ -72,17 +72,13 @@ def short_body_names(names: Sequence[str]) -> dict[str, str]:
     return {n: (s if taken.count(s) == 1 else _long_name(n)) for n, s in shorts.items()}
 
 
-def _window(x: np.ndarray, xlim: tuple[float, float] | None) -> np.ndarray:
-    return np.ones(x.shape, dtype=bool) if xlim is None else (x >= xlim[0]) & (x <= xlim[1])
-
-
 def _bodies_drawn(
     runs: Mapping[str, xr.Dataset], wheel: str, xlim: tuple[float, float] | None
 ) -> list[str]:
     """The rail bodies ``wheel`` touches inside ``xlim`` in any of ``runs``, in order met."""
     names: dict[str, None] = {}
     for ds in runs.values():
-        keep = _window(ds["wheel_x"].sel(wheel=wheel).values, xlim)
+        _, keep = within(ds["wheel_x"].sel(wheel=wheel).values, xlim)
         for name, curve in forces_per_body(ds, wheel).items():
             if np.isfinite(curve[keep]).any():
                 names[name] = None
@@ -115,7 +111,7 @@ def plot_forces_per_body(
         styles = {name: STYLES[i % len(STYLES)] for i, name in enumerate(bodies[column])}
         for colour, (label, ds) in zip(colours, runs.items(), strict=True):
             x = ds["wheel_x"].sel(wheel=wheel).values
-            keep = _window(x, xlim)
+            _, keep = within(x, xlim)
             for row, variable in enumerate(("Q", "Y")):
                 per_body = forces_per_body(ds, wheel, variable)
                 total = 1e-3 * ds[variable].sel(wheel=wheel).values[keep]

@@ -7,10 +7,9 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import xarray as xr
 
-from turnout.plots._common import new_figure, save_png
+from turnout.plots._common import new_figure, save_png, within
 from turnout.plots._scale import Curve, apply_robust_limits
 
 
@@ -32,7 +31,7 @@ def plot_wheel_rail_forces(
     for label, ds in runs.items():
         for side, style in (("left", "--"), ("right", "-")):
             wheel = f"axle{axle}_{side}"
-            x, keep = _within(ds["wheel_x"].sel(wheel=wheel).values, xlim)
+            x, keep = within(ds["wheel_x"].sel(wheel=wheel).values, xlim)
             name = f"{label} {side}" if len(runs) > 1 else f"{side} wheel"
             q = 1e-3 * ds["Q"].sel(wheel=wheel).values[keep]
             q_axes.plot(x, q, style, lw=1.0, label=name)
@@ -47,12 +46,6 @@ def plot_wheel_rail_forces(
     if xlim is not None:
         q_axes.set_xlim(*xlim)
     return save_png(figure, path)
-
-
-def _within(x: np.ndarray, xlim: tuple[float, float] | None) -> tuple[np.ndarray, np.ndarray]:
-    """The positions inside ``xlim`` and their mask: the axes scale to the panel drawn."""
-    keep = np.ones(x.shape, dtype=bool) if xlim is None else (x >= xlim[0]) & (x <= xlim[1])
-    return x[keep], keep
 
 
 def plot_rail_displacement(
@@ -70,7 +63,7 @@ def plot_rail_displacement(
     for i, (label, ds) in enumerate(runs.items()):
         for side, style in (("left", "--"), ("right", "-")):
             wheel = f"axle{axle}_{side}"
-            x, keep = _within(ds["wheel_x"].sel(wheel=wheel).values, xlim)
+            x, keep = within(ds["wheel_x"].sel(wheel=wheel).values, xlim)
             u = ds["rail_displacement"].sel(wheel=wheel)
             uz = 1e3 * u.sel(direction="z").values[keep]
             line: dict[str, Any] = {"color": f"C{i % 10}", "lw": 1.0}
@@ -107,7 +100,7 @@ def plot_wheel_force(
     drawn = [*runs.items(), *([reference] if reference is not None else [])]
     curves: list[Curve] = []
     for i, (label, ds) in enumerate(drawn):
-        x, keep = _within(ds["wheel_x"].sel(wheel=wheel).values, xlim)
+        x, keep = within(ds["wheel_x"].sel(wheel=wheel).values, xlim)
         q = 1e-3 * ds["Q"].sel(wheel=wheel).values[keep]
         is_reference = reference is not None and i == len(drawn) - 1
         line: dict[str, Any] = (
