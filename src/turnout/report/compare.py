@@ -173,9 +173,10 @@ def run_tasks(
         try:
             # longest first, so that the last task to finish is a short one (Dask takes them
             # in submission order; `priority` makes it so on a busy remote cluster too)
+            order = sorted(range(len(tasks)), key=lambda i: _expected_cost(tasks[i]), reverse=True)
             futures = {
-                client.submit(run_task, task, pure=False, priority=-i): tasks.index(task)
-                for i, task in enumerate(sorted(tasks, key=_expected_cost, reverse=True))
+                client.submit(run_task, tasks[i], pure=False, priority=-rank): i
+                for rank, i in enumerate(order)
             }
             results: list[dict[str, Any] | None] = [None] * len(tasks)
             for done, future in enumerate(as_completed(futures), start=1):

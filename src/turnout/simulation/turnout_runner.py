@@ -127,10 +127,13 @@ class MultiBodyRunner(Runner):
     def _point_forces(self) -> FloatArray:
         return self.forces.reshape(16, 2)[self.selected]
 
+    def _first_pairs(self) -> IntArray:
+        """Each wheel's first active pair (either slot may be the empty one)."""
+        return 2 * np.arange(8) + np.where(self.active[0::2], 0, 1)
+
     def _primary(self, rail: FloatArray) -> FloatArray:
         """The rail state of each wheel's first active pair (its running body at the start)."""
-        first = np.where(self.active[0::2], 0, 1)
-        return rail.reshape(8, 2, -1)[np.arange(8), first]
+        return rail[self._first_pairs()]
 
     def _point_totals(self) -> FloatArray:
         return self.pair_total
@@ -218,7 +221,6 @@ class MultiBodyRunner(Runner):
         points = self.points(self.x_front)
         loads = static_equilibrium(sim.vehicle, self.x_front).wheel_loads.reshape(-1)
         F = np.zeros((16, 2))
-        F[0::2, 1] = loads
         zw = np.zeros((4, 2))
         # the split of a wheel's load between two bodies depends on their deflections, and the
         # contact is far stiffer than the track: each wheel is seated on the rails' static
@@ -230,7 +232,7 @@ class MultiBodyRunner(Runner):
         u = self._expand(sim.track.state(points).displacement)
         C = np.where(self.active, u[:, 1] / np.where(self.active, F[:, 1], 1.0), 0.0)
         F[:] = 0.0
-        F[0::2, 1] = loads
+        F[self._first_pairs(), 1] = loads  # the first guess: each wheel on one active pair
         for _ in range(max(iterations, 40)):
             sim.track.static(points, F[self.selected])
             u = self._expand(sim.track.state(points).displacement)
