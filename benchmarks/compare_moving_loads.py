@@ -46,12 +46,12 @@ from turnout.track.moving_load import (
     MANCHESTER_AXLES_M,
     MovingLoadRun,
     Route,
+    moving_load_track,
     route_for,
     run_moving_loads,
 )
-from turnout.track.registry import build_formulation
+from turnout.track.registry import FORMULATIONS
 
-FORMULATIONS = ("fe", "cosim", "modal", "modal-complex", "corunning")
 SPEED_M_PER_S = 160 / 3.6
 WHEEL_LOAD_N = 54.55e3
 SWITCH_PANEL_END_M = 25.0
@@ -105,15 +105,9 @@ def simulate(args: argparse.Namespace, model, route: Route, steps: int, run_in_s
     runs: dict[str, MovingLoadRun] = {}
     setup_s: dict[str, float] = {}
     for name in args.formulations.split(","):
-        options: dict = {"matrices": matrices}
-        if name == "corunning":
-            options["rails"] = route.rails
-        if name == "cosim":
-            options["placement"] = "inline"
-        if name == "modal-complex":
-            options["coupling_hz"] = args.coupling_hz
+        options = {"coupling_hz": args.coupling_hz} if name == "modal-complex" else {}
         started = time.perf_counter()
-        track = build_formulation(name, model, args.dt, **options)
+        track = moving_load_track(name, model, args.dt, route, options, matrices=matrices)
         setup_s[name] = time.perf_counter() - started
         print(f"{name}: set up in {setup_s[name]:.1f} s, stepping …", flush=True)
         run = run_moving_loads(

@@ -23,8 +23,7 @@ from turnout.plots.forces import plot_wheel_rail_forces
 from turnout.results.simulation import simulation_dataset
 from turnout.simulation.case import load_case
 from turnout.simulation.run import Runner, build_simulation
-
-FORMULATIONS = ("fe", "cosim", "modal", "modal-complex", "corunning")
+from turnout.track.registry import FORMULATIONS
 
 
 def main() -> None:

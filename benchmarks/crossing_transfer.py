@@ -26,8 +26,7 @@ from turnout.report.agreement import CROSSING_WHEEL
 from turnout.results.netcdf import read_dataset
 from turnout.track.corunning_model import receptance_of
 from turnout.track.corunning_tuning import tune_corunning
-
-FORMULATIONS = ("fe", "cosim", "modal", "modal-complex", "corunning")
+from turnout.track.registry import FORMULATIONS
 
 
 def nose_at_transfer(path: Path, wheel: str) -> tuple[float, float, float]:

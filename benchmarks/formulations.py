@@ -19,7 +19,7 @@ import numpy as np
 from turnout.fe.assembly import assemble
 from turnout.model import load_model
 from turnout.track import ContactPoints
-from turnout.track.registry import build_formulation
+from turnout.track.registry import build_formulation, options_for
 
 WHEEL_LOAD_N = 54.55e3
 SPEED = 160 / 3.6
@@ -43,18 +43,11 @@ def main() -> None:
     rails = ("straight_stock_rail", "curved_stock_rail") * 4
     forces = np.tile([0.0, WHEEL_LOAD_N], (8, 1))
     for name in args.formulations.split(","):
-        options = {"matrices": matrices} if name != "corunning" else {}
-        if name == "corunning":
-            front = 30.0 + SPEED * args.dt * (args.steps + 20)
-            options = {
-                "matrices": matrices,
-                "rails": ["straight_stock_rail", "curved_stock_rail"],
-                "positions": np.arange(0.3, front + 1.0, 0.3),
-            }
-        if name == "cosim":
-            options["placement"] = "process"
+        front = 30.0 + SPEED * args.dt * (args.steps + 20)
+        stock = ("straight_stock_rail", "curved_stock_rail")
         start = time.perf_counter()
-        track = build_formulation(name, model, args.dt, **options)
+        options = options_for(name).along(stock, np.arange(0.3, front + 1.0, 0.3))
+        track = build_formulation(name, model, args.dt, options, matrices=matrices)
         setup = time.perf_counter() - start
 
         def points_at(step: int) -> ContactPoints:
@@ -68,7 +61,7 @@ def main() -> None:
             if track.implicit:
                 track.compliance(p)
             track.advance(p, forces)
-        side = getattr(track, "track_side_cpu_s", lambda: 0.0)
+        side = track.worker_cpu_s
         cpu, wall = time.process_time() + side(), time.perf_counter()
         for step in range(21, 21 + args.steps):
             p = points_at(step)

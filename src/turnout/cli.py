@@ -376,8 +376,12 @@ def moving_load(
     each wheel and the formulation's CPU seconds per simulated second."""
     from turnout.plots.moving_load import plot_moving_load
     from turnout.results.netcdf import moving_load_dataset, write_dataset
-    from turnout.track.moving_load import MANCHESTER_AXLES_M, route_for, run_moving_loads
-    from turnout.track.registry import build_formulation
+    from turnout.track.moving_load import (
+        MANCHESTER_AXLES_M,
+        moving_load_track,
+        route_for,
+        run_moving_loads,
+    )
     from turnout.validation import require_choice, require_positive
 
     require_choice("--axles", axles, ("vehicle", "single"))
@@ -391,12 +395,7 @@ def moving_load(
         float(loaded.model.coords[loaded.model.rail(r).nodes, 0].min()) for r in route.rails
     )
     x0 = x_min + offsets[-1] + 1.0 if start is None else start
-    options: dict[str, Any] = {"matrices": loaded.matrices}
-    if formulation == "corunning":
-        options["rails"] = route.rails
-    if formulation == "cosim":
-        options["placement"] = "inline"
-    track = build_formulation(formulation, loaded.model, dt, **options)
+    track = moving_load_track(formulation, loaded.model, dt, route, matrices=loaded.matrices)
     steps = max(round(distance / (speed * dt)), 1)
     with cs.progress_bar("moving load", cs.show_progress(json_)) as progress:
         run = run_moving_loads(

@@ -39,13 +39,14 @@ def run_case(
 
     from turnout.results.netcdf import write_dataset
     from turnout.results.simulation import simulation_dataset
-    from turnout.simulation.case import FORMULATION_NAMES, load_case
+    from turnout.simulation.case import load_case
     from turnout.simulation.run import Runner, build_simulation
+    from turnout.track.registry import FORMULATIONS
     from turnout.validation import require_choice
 
     case = load_case(case_file)
     if formulation is not None:
-        require_choice("--formulation", formulation, FORMULATION_NAMES)
+        require_choice("--formulation", formulation, FORMULATIONS)
         case = case.with_formulation(formulation)
     if distance is not None:
         case = replace(case, distance_m=distance)

@@ -324,13 +324,13 @@ def formulation_receptance(
         raise InputError(
             "--formulation", formulation, "one of " + ", ".join(FREQUENCY_FORMULATIONS)
         )
-    options: dict[str, Any] = {"matrices": loaded.matrices}
+    options: dict[str, Any] = {}
     if formulation.startswith("modal"):
-        options["cutoff_hz"] = cutoff_hz
+        options["modal_cutoff_hz"] = cutoff_hz
     if formulation == "corunning":
         options["rails"] = sorted({p.rail for p in points})
         options["positions"] = {p.rail: np.array([p.x_m - 0.3, p.x_m, p.x_m + 0.3]) for p in points}
-    track = build_formulation(formulation, loaded.model, 1e-5, **options)
+    track = build_formulation(formulation, loaded.model, 1e-5, options, matrices=loaded.matrices)
     contact = ContactPoints(tuple(p.rail for p in points), np.array([p.x_m for p in points]))
     full = track.frequency_response(contact, frequency_hz)
     rows = np.array([2 * i + (0 if p.direction == "y" else 1) for i, p in enumerate(points)])

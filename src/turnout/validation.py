@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
+import difflib
 import math
 import numbers
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from typing import Any
 
 from turnout.errors import InputError
@@ -58,3 +59,11 @@ def require_bool(name: str, value: Any) -> bool:
 def set_validated(obj: object, name: str, value: Any) -> None:
     """Store a validated (converted) value on a frozen dataclass during ``__post_init__``."""
     object.__setattr__(obj, name, value)
+
+
+def unknown_key(key: str, known: Sequence[str], where: str = "") -> InputError:
+    """The error for a key that is not among ``known``: it names the key (prefixed by
+    ``where``, e.g. ``track.options.``), every known one and the nearest known one."""
+    near = difflib.get_close_matches(key, list(known), n=1)
+    hint = f" (did you mean {near[0]!r}?)" if near else ""
+    return InputError(f"{where}{key}", "unknown key", "one of " + ", ".join(known) + hint)

@@ -12,6 +12,7 @@ from turnout.report.agreement import agreement_rows
 from turnout.report.compare import plan, run_tasks
 from turnout.report.html import write_report
 from turnout.results.netcdf import read_dataset
+from turnout.track.options import ModalOptions
 
 
 def test_plan_covers_formulations_and_the_cutoff_study(tmp_path):
@@ -19,7 +20,7 @@ def test_plan_covers_formulations_and_the_cutoff_study(tmp_path):
     assert [t.label for t in tasks] == [
         "through-fe", "through-modal", "through-modal-cutoff-500Hz", "through-modal-cutoff-2000Hz",
     ]  # fmt: skip
-    assert tasks[2].case.options == {"cutoff_hz": 500.0}
+    assert tasks[2].case.options == ModalOptions(modal_cutoff_hz=500.0)
     with pytest.raises(InputError, match="--formulations"):
         plan(["through"], ["abaqus"], [], tmp_path, quick=True)
     # the diverging route: its case file, no cut-off study

@@ -13,6 +13,7 @@ import pytest
 from turnout.errors import InputError
 from turnout.simulation.case import Case, case_from_dict, load_case
 from turnout.simulation.irregularity import vertical_irregularity
+from turnout.track.options import FEOptions
 
 CASES = Path(__file__).parents[2] / "cases"
 
@@ -99,9 +100,9 @@ def test_run_and_plot_from_the_command_line(tmp_path):
 
 
 def test_case_keeps_its_options_for_the_same_formulation():
-    case = Case(formulation="modal", options={"cutoff_hz": 500.0})
-    assert case.with_formulation("modal").options == {"cutoff_hz": 500.0}
-    assert case.with_formulation("fe").options == {}
+    case = Case(formulation="modal", options={"modal_cutoff_hz": 500.0})
+    assert case.with_formulation("modal").options.to_dict()["modal_cutoff_hz"] == 500.0
+    assert case.with_formulation("fe").options == FEOptions()
 
 
 def test_a_profile_that_does_not_parse_names_its_file_and_line(tmp_path):

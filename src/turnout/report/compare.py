@@ -19,7 +19,8 @@ from pathlib import Path
 from typing import Any
 
 from turnout.errors import InputError
-from turnout.simulation.case import FORMULATION_NAMES, Case, load_case
+from turnout.simulation.case import Case, load_case
+from turnout.track.registry import FORMULATIONS
 
 ROUTES = ("through", "diverging")
 CUTOFFS_HZ = (100.0, 250.0, 500.0, 750.0, 1000.0, 2000.0)
@@ -73,21 +74,22 @@ def plan(
     """The runs of a comparison: every formulation on every route, and the modal cut-off
     study (``modal`` at each cut-off) on the through route."""
     for name in formulations:
-        if name not in FORMULATION_NAMES:
-            raise InputError("--formulations", name, "names among " + ", ".join(FORMULATION_NAMES))
+        if name not in FORMULATIONS:
+            raise InputError("--formulations", name, "names among " + ", ".join(FORMULATIONS))
     tasks = []
     for route in routes:
         base = route_case(route, quick, cases_dir)
         for name in formulations:
             options = {"coupling_hz": 500.0} if name == "modal-complex" and quick else {}
-            case = replace(base, formulation=name, options={**base.options, **options})
+            case = base.with_formulation(name).with_options(**options)
             label = f"{route}-{name}"
             tasks.append(Task(label, route, name, None, case, out / f"{label}.nc"))
         if route == "through":
             stretch = base if quick else replace(base, start_m=CUTOFF_START_M,
                                                  distance_m=CUTOFF_DISTANCE_M)  # fmt: skip
             for cutoff in cutoffs_hz:
-                case = replace(stretch, formulation="modal", options={"cutoff_hz": float(cutoff)})
+                cut = {"modal_cutoff_hz": float(cutoff)}
+                case = replace(stretch, formulation="modal", options=cut)
                 label = f"{route}-modal-cutoff-{cutoff:g}Hz"
                 tasks.append(Task(label, route, "modal", float(cutoff), case, out / f"{label}.nc"))
     return tasks
@@ -132,9 +134,9 @@ def prepare_modes(tasks: Sequence[Task]) -> None:
 
     needs: dict[tuple[str, str], float] = {}
     for task in tasks:
-        if task.formulation in ("modal", "modal-complex"):
+        cutoff = task.case.options.modes_below_hz
+        if cutoff is not None:
             key = (task.case.model, repr(sorted(task.case.model_set.items())))
-            cutoff = float(task.case.options.get("cutoff_hz", 2000.0))
             needs[key] = max(needs.get(key, 0.0), cutoff)
     for (model_name, _), cutoff in needs.items():
         case = next(t.case for t in tasks if t.case.model == model_name)

@@ -9,7 +9,7 @@
     set = { length = 90.0 }        # design overrides
     route = "through"              # through | diverging (turnout; facing move)
     formulation = "fe"             # fe | cosim | modal | modal-complex | corunning
-    options = { cutoff_hz = 2000.0 }
+    options = { modal_cutoff_hz = 2000.0 }   # the formulation's options (track/options.py)
     geometry = { radius = 760.0, cant = 0.05, transition_length = 20.0, tangent_length = 0.0 }
                                    # on the diverging route the turnout's curve by default
 
@@ -36,12 +36,13 @@
     path = "results/plain-line-160.nc"
     every = 10                     # record every n-th step
 
-Every key is checked: an unknown one is an error naming it and the nearest known key.
+Every key is checked: an unknown one is an error naming it and the nearest known key. The
+options are the formulation's typed options (:mod:`turnout.track.options`): ``Case.options``
+holds them as such, made from a table (or keywords) by the same check.
 """
 
 from __future__ import annotations
 
-import difflib
 import math
 import tomllib
 from dataclasses import dataclass, field, fields, replace
@@ -49,9 +50,16 @@ from pathlib import Path
 from typing import Any
 
 from turnout.errors import InputError
-from turnout.validation import require_choice, require_positive, require_positive_int
+from turnout.track.options import FormulationOptions
+from turnout.track.registry import FORMULATIONS, options_for
+from turnout.validation import (
+    require_choice,
+    require_positive,
+    require_positive_int,
+    set_validated,
+    unknown_key,
+)
 
-FORMULATION_NAMES = ("fe", "cosim", "modal", "modal-complex", "corunning")
 ROUTE_NAMES = ("through", "diverging")
 IRREGULARITY_KINDS = ("cosine-dip", "dipped-joint")
 MAX_SPEED_KMH = 400.0
@@ -92,7 +100,8 @@ class Case:
     model_set: dict[str, Any] = field(default_factory=lambda: {"length": 90.0})
     route: str = "through"
     formulation: str = "fe"
-    options: dict[str, Any] = field(default_factory=dict)
+    # the formulation's typed options; None (its defaults) or a mapping is read into them
+    options: FormulationOptions = None  # type: ignore[assignment]
     geometry: dict[str, float] = field(default_factory=dict)
     irregularities: tuple[Irregularity, ...] = ()
     speed_kmh: float = 160.0
@@ -108,7 +117,10 @@ class Case:
     source: str = ""  # the case file, if any
 
     def __post_init__(self) -> None:
-        require_choice("track.formulation", self.formulation, FORMULATION_NAMES)
+        require_choice("track.formulation", self.formulation, FORMULATIONS)
+        set_validated(
+            self, "options", options_for(self.formulation, self.options, "track.options.")
+        )
         require_choice("track.route", self.route, ROUTE_NAMES)
         speed = require_positive("run.speed_kmh", self.speed_kmh)
         if speed > MAX_SPEED_KMH:
@@ -134,14 +146,23 @@ class Case:
         return max(1, round(self.distance_m / (self.speed_m_per_s * self.dt_s)))
 
     def with_formulation(self, formulation: str | None) -> Case:
-        """The case with another formulation (its options kept only if it is the same)."""
+        """The case with another formulation (its options kept only if it is the same, else
+        the new one's defaults)."""
         if formulation is None or formulation == self.formulation:
             return self
-        return replace(self, formulation=formulation, options={})
+        return replace(self, formulation=formulation, options=None)
+
+    def with_options(self, **options: Any) -> Case:
+        """The case with some of its formulation's options changed (checked by name and
+        value: an unknown name is an error naming the nearest known one)."""
+        if not options:
+            return self
+        return replace(self, options=self.options.with_changes(**options))
 
     def to_dict(self) -> dict[str, Any]:
         """The case as plain data (stored in the results' attributes)."""
         out = {f.name: getattr(self, f.name) for f in fields(self)}
+        out["options"] = self.options.to_dict()
         out["irregularities"] = [vars(i) for i in self.irregularities]
         return out
 
@@ -181,27 +202,21 @@ _GEOMETRY_KEYS = (
 )
 
 
-def _unknown(key: str, known: list[str], where: str) -> InputError:
-    near = difflib.get_close_matches(key, known, n=1)
-    hint = f" (did you mean {near[0]!r}?)" if near else ""
-    return InputError(f"{where}{key}", "unknown key", "one of " + ", ".join(known) + hint)
-
-
 def case_from_dict(data: dict[str, Any], source: str = "") -> Case:
     """A :class:`Case` from parsed TOML; unknown tables and keys name the nearest known one."""
     kwargs: dict[str, Any] = {"source": source}
     for table, content in data.items():
         if table not in _TABLES:
-            raise _unknown(table, list(_TABLES), "")
+            raise unknown_key(table, list(_TABLES), "")
         if not isinstance(content, dict):
             raise InputError(table, content, "a table")
         for key, value in content.items():
             if key not in _TABLES[table]:
-                raise _unknown(key, list(_TABLES[table]), f"{table}.")
+                raise unknown_key(key, list(_TABLES[table]), f"{table}.")
             kwargs[_TABLES[table][key]] = value
     for key in kwargs.get("geometry", {}):
         if key not in _GEOMETRY_KEYS:
-            raise _unknown(key, list(_GEOMETRY_KEYS), "track.geometry.")
+            raise unknown_key(key, list(_GEOMETRY_KEYS), "track.geometry.")
     raw = kwargs.get("irregularities", [])
     if isinstance(raw, dict):
         raw = [raw]
@@ -210,7 +225,7 @@ def case_from_dict(data: dict[str, Any], source: str = "") -> Case:
         known = [f.name for f in fields(Irregularity)]
         for key in item:
             if key not in known:
-                raise _unknown(key, known, "track.irregularity.")
+                raise unknown_key(key, known, "track.irregularity.")
         irregularities.append(Irregularity(**item))
     kwargs["irregularities"] = tuple(irregularities)
     return Case(**kwargs)

@@ -113,13 +113,11 @@ def build_simulation(case: Case, track: TrackFormulation | None = None) -> Simul
     reach = (float(x.min()) - 1.0, float(x.max()) + case.distance_m + 1.0)
     rails, pairs = _route_rails(case, model, contact, reach)
     if track is None:
-        options = dict(case.options)
-        if case.formulation == "corunning" and "positions" not in options:
+        options = case.options
+        if case.formulation == "corunning":  # tuned where the wheels run, unless told where
             names = route.rails if rails is None else _bodies_in_reach(rails, reach)
-            positions = _tuning_positions(model, names, reach)
-            options.setdefault("rails", list(positions))
-            options["positions"] = positions
-        track = build_formulation(case.formulation, model, case.dt_s, **options)
+            options = options.along(names, _tuning_positions(model, names, reach))
+        track = build_formulation(case.formulation, model, case.dt_s, options)
     return Simulation(case, model, vehicle, contact, track, route, geometry, rails, pairs)
 
 
@@ -434,7 +432,7 @@ class Runner:
         points = self.points(self.x_front)
         self._record(record, points)
         cpu = time.process_time()
-        side = getattr(self.sim.track, "track_side_cpu_s", lambda: 0.0)
+        side = self.sim.track.worker_cpu_s
         cpu_side = side()
         n = case.n_steps
         try:

@@ -117,3 +117,13 @@ class TrackFormulation(ABC):
     def channels(self) -> dict[str, FloatArray]:
         """Extra quantities worth recording (sleeper or ballast forces where modelled)."""
         return {}
+
+    # -- life cycle -------------------------------------------------------------------------
+    def close(self) -> None:  # noqa: B027 (a default that does nothing, not an abstract method)
+        """Release what the formulation holds outside this process (the co-simulation's worker
+        process); the default holds nothing. May be called more than once."""
+
+    def worker_cpu_s(self) -> float:
+        """CPU seconds [s] spent so far by the formulation's worker processes (0.0 without any):
+        added to this process's CPU time it gives the run's cost."""
+        return 0.0

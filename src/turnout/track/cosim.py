@@ -185,7 +185,7 @@ class FECoSimulation(TrackFormulation):
         self._exchange("advance", points, F.reshape(-1, 2))
         self.time += self.dt
 
-    def track_side_cpu_s(self) -> float:
+    def worker_cpu_s(self) -> float:
         """CPU time [s] of the track side's worker process so far (0 inline: it is this
         process's own); add it to this process's to get the co-simulation's cost."""
         cpu = getattr(self.channel, "worker_cpu_s", lambda: None)()

@@ -8,13 +8,15 @@ compared before a vehicle is coupled to them, and how their cost per step is mea
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from turnout.errors import InputError
+from turnout.fe.assembly import SystemMatrices
 from turnout.fe.model import FEModel
 from turnout.track.base import ContactPoints, TrackFormulation
 
@@ -138,3 +140,22 @@ def run_moving_loads(
         rails=rails,
         cpu_s=cpu,
     )
+
+
+def moving_load_track(
+    name: str,
+    model: FEModel,
+    dt: float,
+    route: Route,
+    options: Mapping[str, Any] | None = None,
+    *,
+    matrices: SystemMatrices | None = None,
+) -> TrackFormulation:
+    """The formulation ``name`` of ``model`` for moving loads along ``route``: co-running
+    tuned along the route's rails, the co-simulation inline (one process: its CPU time is this
+    process's own), unless ``options`` (option name → value) say otherwise."""
+    from turnout.track.registry import build_formulation, options_for
+
+    defaults = {"placement": "inline"} if name == "cosim" else {}
+    typed = options_for(name, {**defaults, **(options or {})}).along(route.rails)
+    return build_formulation(name, model, dt, typed, matrices=matrices)
