@@ -20,6 +20,7 @@ import typer
 from typer.core import TyperGroup
 
 from turnout import cli_support as cs
+from turnout.cli_cache import register as register_cache
 from turnout.cli_simulation import register as register_simulation
 from turnout.errors import InputError, TurnoutError
 
@@ -88,6 +89,7 @@ app = typer.Typer(
 model_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None, help="Inspect FE models.")
 app.add_typer(model_app, name="model")
 register_simulation(app)
+register_cache(app)
 
 
 class ExportFormat(StrEnum):

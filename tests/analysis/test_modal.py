@@ -15,6 +15,7 @@ import pytest
 import scipy.linalg as sla
 import scipy.sparse as sp
 
+from turnout import cache
 from turnout.analysis import modal
 from turnout.analysis.inertia import ShiftedPencil, available_backends
 from turnout.analysis.modal import (
@@ -370,8 +371,7 @@ def test_cache_round_trip_truncation_and_keys(tmp_path, monkeypatch):
 
     monkeypatch.setattr(modal, "eigenmodes_below", counting)
     first = cached_eigenmodes_below(K, M, 100.0, tmp_path, slice_size=20)
-    files = list(tmp_path.iterdir())
-    assert [p.suffix for p in files] == [".npz"] and matrix_hash(K, M) in files[0].name
+    assert list(tmp_path.iterdir()) == [cache.entry_path("modes", matrix_hash(K, M), tmp_path)]
     again = cached_eigenmodes_below(K, M, 100.0, tmp_path)
     assert calls == [100.0]
     np.testing.assert_array_equal(again.frequencies_hz, first.frequencies_hz)
@@ -390,23 +390,24 @@ def test_cache_round_trip_truncation_and_keys(tmp_path, monkeypatch):
     assert calls == [100.0, 150.0]
     # another matrix, another key
     cached_eigenmodes_below(K * 1.01, M, 100.0, tmp_path)
-    assert len(calls) == 3 and len(list(tmp_path.glob("*.npz"))) == 2
-    assert not [p for p in tmp_path.iterdir() if p.suffix != ".npz"]  # no temp files left
+    assert len(calls) == 3 and len(list(tmp_path.glob("modes-*.entry"))) == 2
+    assert not [p for p in tmp_path.iterdir() if p.suffix != ".entry"]  # no temp files left
 
 
 def test_cache_default_dir_from_environment(tmp_path, monkeypatch):
-    monkeypatch.setenv("TURNOUT_CACHE_DIR", str(tmp_path / "modes"))
+    monkeypatch.setenv("TURNOUT_CACHE_DIR", str(tmp_path))
     K, M = chain(30)
     cached_eigenmodes_below(K, M, 50.0, None)
-    assert len(list((tmp_path / "modes").glob("*.npz"))) == 1
+    assert len(list((tmp_path / f"v{cache.CACHE_FORMAT}" / "modes").glob("*.entry"))) == 1
 
 
-def test_cache_ignores_a_corrupt_file(tmp_path):
+def test_cache_warns_about_a_corrupt_file_and_recomputes(tmp_path):
     K, M = chain(30)
-    (tmp_path / f"{matrix_hash(K, M)}.npz").write_bytes(b"not a zip file")
-    modes = cached_eigenmodes_below(K, M, 50.0, tmp_path)
+    cache.entry_path("modes", matrix_hash(K, M), tmp_path).write_bytes(b"not a cache entry")
+    with pytest.warns(cache.CacheWarning, match="not a turnout cache entry"):
+        modes = cached_eigenmodes_below(K, M, 50.0, tmp_path)
     assert modes.n_modes == int(np.count_nonzero(chain_frequencies(30) < 50.0))
-    assert cached_eigenmodes_below(K, M, 50.0, tmp_path).n_modes == modes.n_modes
+    assert cached_eigenmodes_below(K, M, 50.0, tmp_path).n_modes == modes.n_modes  # no warning
 
 
 # ---------------------------------------------------------------------------------------------

@@ -196,6 +196,7 @@ def test_sliced_wheel_contact_matches_wheel_contact(
 
 
 def test_cached_table_reads_back_what_it_built(tmp_path: Path) -> None:
+    from turnout.cache import CacheWarning
     from turnout.contact.profiles import manchester_wheel
     from turnout.contact.sampling import sample
     from turnout.contact.table import build_table, cached_table
@@ -210,8 +211,11 @@ def test_cached_table_reads_back_what_it_built(tmp_path: Path) -> None:
     assert (again.dy0, again.ddy, again.phi0, again.dphi, again.split) == (
         built.dy0, built.ddy, built.phi0, built.dphi, built.split,
     )  # fmt: skip
-    assert len(list(tmp_path.glob("*.npz"))) == 1
+    (entry,) = tmp_path.glob("contact-*.entry")
     cached_table(wheel, rail, (-0.015, -0.004), n_phi=5, cache_dir=tmp_path)  # another grid
-    (next(tmp_path.glob("*.npz"))).write_bytes(b"damaged")
-    cached_table(wheel, rail, (-0.015, -0.005), n_phi=5, cache_dir=tmp_path)  # rebuilt
-    assert len(list(tmp_path.glob("*.npz"))) == 2
+    assert len(list(tmp_path.glob("contact-*.entry"))) == 2
+    entry.write_bytes(entry.read_bytes()[:-8])  # truncated
+    with pytest.warns(CacheWarning, match="truncated"):
+        rebuilt = cached_table(wheel, rail, (-0.015, -0.005), n_phi=5, cache_dir=tmp_path)
+    np.testing.assert_array_equal(rebuilt.data, built.data)
+    assert len(list(tmp_path.glob("contact-*.entry"))) == 2

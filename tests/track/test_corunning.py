@@ -306,7 +306,7 @@ def test_cached_tuning_reads_back_the_same_table(line, table, tmp_path):
     first = cached_tuning(
         model, rails=[RAIL], positions=POSITIONS, matrices=matrices, cache_dir=tmp_path
     )
-    assert len(list(tmp_path.glob("*.npz"))) == 1
+    assert len(list(tmp_path.glob("corunning-*.entry"))) == 1
     np.testing.assert_array_equal(first.rail(RAIL).parameters, table.rail(RAIL).parameters)
     again = cached_tuning(
         model, rails=[RAIL], positions=POSITIONS, matrices=matrices, cache_dir=tmp_path
@@ -321,4 +321,4 @@ def test_cached_tuning_reads_back_the_same_table(line, table, tmp_path):
         model, rails=[RAIL], positions=POSITIONS, matrices=matrices, cache_dir=tmp_path,
         fmax_hz=800.0,
     )  # fmt: skip
-    assert len(list(tmp_path.glob("*.npz"))) == 3
+    assert len(list(tmp_path.glob("corunning-*.entry"))) == 3

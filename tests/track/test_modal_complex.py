@@ -13,6 +13,7 @@ from scipy.signal import argrelmax
 
 from turnout.analysis.receptance import receptance
 from turnout.analysis.static import static_deflection
+from turnout.cache import CacheWarning
 from turnout.design import PlainLineDesign
 from turnout.fe.assembly import assemble
 from turnout.fe.interpolation import point_map
@@ -214,10 +215,19 @@ def test_decomposition_cache_round_trip(tmp_path):
     B = rng.normal(size=(12, 12))
     D = 20.0 * (B @ B.T) / 12
     first = cached_complex_modes(omega, D, tmp_path)
-    assert len(list(tmp_path.glob("complex-*.npz"))) == 1
+    (entry,) = tmp_path.glob("complex-modes-*.entry")
     again = cached_complex_modes(omega, D, tmp_path)
     np.testing.assert_array_equal(first.eigenvalues, again.eigenvalues)
     np.testing.assert_array_equal(first.shapes, again.shapes)
+    # a flipped bit in the shapes is found by the checksum, warned about and decomposed again
+    garbled = bytearray(entry.read_bytes())
+    garbled[-100] ^= 0x04
+    entry.write_bytes(bytes(garbled))
+    with pytest.warns(CacheWarning, match="checksum"):
+        rebuilt = cached_complex_modes(omega, D, tmp_path)
+    np.testing.assert_array_equal(rebuilt.shapes, first.shapes)
+    assert cached_complex_modes(omega, 1.01 * D, tmp_path) is not None  # another key
+    assert len(list(tmp_path.glob("complex-modes-*.entry"))) == 2
     # the partial fractions are the inverse of the modal dynamic stiffness
     w = np.array([50.0, 700.0])
     H = complex_modes(omega, D).frequency_response(w)

@@ -51,6 +51,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
+from turnout import cache
 from turnout.analysis.inertia import (
     FactorizationError,
     Gap,
@@ -59,7 +60,7 @@ from turnout.analysis.inertia import (
     check_pencil,
     count_eigenvalues_below,
 )
-from turnout.analysis.modal_cache import default_cache_dir, load_modes, matrix_hash, store_modes
+from turnout.cache import matrix_hash
 from turnout.errors import InputError, TurnoutError
 from turnout.validation import require_positive, require_positive_int
 
@@ -68,7 +69,6 @@ __all__ = [
     "Modes",
     "cached_eigenmodes_below",
     "count_eigenvalues_below",
-    "default_cache_dir",
     "eigenmodes_below",
     "matrix_hash",
 ]
@@ -554,21 +554,27 @@ def cached_eigenmodes_below(
     """:func:`eigenmodes_below` with a disk cache keyed by matrix_hash(K, M).
 
     A stored result computed for a higher cut-off serves any lower one (truncated). The cache
-    holds one file per (K, M), always the one with the highest cut-off computed so far. With
-    cache_dir None the folder is $TURNOUT_CACHE_DIR or ~/.cache/turnout/modes.
+    holds one entry per (K, M), always the one with the highest cut-off computed so far. With
+    cache_dir None it is the ``modes`` folder of :mod:`turnout.cache` (under
+    $TURNOUT_CACHE_DIR or ~/.cache/turnout), else that folder.
     """
     Kc, Mc = check_pencil(K, M)
     fmax = require_positive("fmax_hz", fmax_hz)
-    folder = default_cache_dir() if cache_dir is None else Path(os.fspath(cache_dir))
+    folder = None if cache_dir is None else Path(os.fspath(cache_dir))
     key = matrix_hash(Kc, Mc)
-    stored = load_modes(folder, key, min_cutoff_hz=fmax)
-    if stored is not None and stored[1].shape[0] == Kc.shape[0]:
-        freqs, shapes, upto = stored
-        modes = Modes(freqs, shapes, upto).below(fmax)
-        progress = kw.get("progress")
-        if progress is not None:  # a progress bar shown by the caller still completes
-            progress(modes.n_modes, modes.n_modes)
-        return modes
+    # the cut-off is checked on the metadata, before ~1 GB of shapes is read for nothing
+    stored = cache.load("modes", key, folder, accept=lambda m: m["complete_below_hz"] >= fmax)
+    if stored is not None:
+        freqs, shapes = stored.arrays["frequencies_hz"], stored.arrays["shapes"]
+        if shapes.shape == (Kc.shape[0], freqs.size):
+            modes = Modes(freqs, shapes, float(stored.meta["complete_below_hz"])).below(fmax)
+            progress = kw.get("progress")
+            if progress is not None:  # a progress bar shown by the caller still completes
+                progress(modes.n_modes, modes.n_modes)
+            return modes
     modes = eigenmodes_below(Kc, Mc, fmax, **kw)
-    store_modes(folder, key, modes.frequencies_hz, modes.shapes, fmax)
+    existing = cache.peek("modes", key, folder)
+    if existing is None or existing.get("complete_below_hz", 0.0) < fmax:
+        arrays = {"frequencies_hz": modes.frequencies_hz, "shapes": modes.shapes}
+        cache.store("modes", key, arrays, {"complete_below_hz": fmax}, folder)
     return modes

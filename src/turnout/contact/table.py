@@ -18,13 +18,13 @@ Outside the grid the lookup clamps to the edge and returns status 1.
 from __future__ import annotations
 
 import math
-import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numba
 import numpy as np
 
+from turnout import cache
 from turnout.contact.geometry import N_FIELDS, VALID, candidates_kernel, default_split
 from turnout.contact.sampling import SampledProfile
 from turnout.errors import InputError
@@ -163,9 +163,6 @@ def build_table(
     return ContactTable(data, low, ddy, -phi_max, dphi, split, wheel.name, rail.name)
 
 
-TABLE_FORMAT = "turnout-contact-table-1"
-
-
 def cached_table(
     wheel: SampledProfile,
     rail: SampledProfile,
@@ -180,37 +177,24 @@ def cached_table(
 
     A turnout run builds ~70 tables of the switch, crossing and check rail sections at ~0.1 s
     each, most of them the same in every run; they are read back (~5 ms) instead. The key is a
-    sha256 of both profiles' sampled heights, slopes and curvatures and of the grid; files are
-    written atomically, and a damaged or foreign one is built again. ``cache_dir`` None:
-    ``contact`` beside the modes' cache folder (``$TURNOUT_CACHE_DIR/../contact`` or
-    ``~/.cache/turnout/contact``).
+    digest of both profiles' sampled heights, slopes and curvatures and of the grid; with
+    ``cache_dir`` None it is the ``contact`` folder of :mod:`turnout.cache` (under
+    $TURNOUT_CACHE_DIR or ~/.cache/turnout), else that folder. A damaged entry is warned about
+    and built again.
     """
-    import hashlib
-
-    from turnout.analysis.modal_cache import default_cache_dir
-    from turnout.atomic import write_npz
-
-    h = hashlib.sha256(TABLE_FORMAT.encode())
-    for profile in (wheel, rail):
-        h.update(np.array([profile.y0, profile.h], dtype="<f8").tobytes())
-        for values in (profile.z, profile.slope, profile.curvature):
-            h.update(np.ascontiguousarray(values, dtype="<f8").tobytes())
     grid = (*dy_range, phi_max, ddy, n_phi, math.nan if split is None else split)
-    h.update(np.array(grid, dtype="<f8").tobytes())
-    folder = Path(cache_dir) if cache_dir is not None else default_cache_dir().parent / "contact"
-    path = folder / f"{h.hexdigest()[:40]}.npz"
-    try:
-        with np.load(path, allow_pickle=False) as stored:
-            if str(stored["format"]) == TABLE_FORMAT:
-                g = stored["grid"]
-                return ContactTable(
-                    np.array(stored["data"]), float(g[0]), float(g[1]), float(g[2]),
-                    float(g[3]), float(g[4]), wheel.name, rail.name,
-                )  # fmt: skip
-    except (OSError, KeyError, ValueError, zipfile.BadZipFile, EOFError):
-        pass  # built below
+    key = cache.array_digest(
+        *(a for p in (wheel, rail) for a in ((p.y0, p.h), p.z, p.slope, p.curvature)),
+        grid,
+    )
+    stored = cache.load("contact", key, cache_dir)
+    if stored is not None:
+        g, data = stored.arrays["grid"], stored.arrays["data"]
+        return ContactTable(
+            data, float(g[0]), float(g[1]), float(g[2]), float(g[3]), float(g[4]),
+            wheel.name, rail.name,
+        )  # fmt: skip
     table = build_table(wheel, rail, dy_range, phi_max, ddy, n_phi, split)
-    folder.mkdir(parents=True, exist_ok=True)
     grid_out = np.array([table.dy0, table.ddy, table.phi0, table.dphi, table.split])
-    write_npz(path, format=np.array(TABLE_FORMAT), grid=grid_out, data=table.data)
+    cache.store("contact", key, {"grid": grid_out, "data": table.data}, folder=cache_dir)
     return table

@@ -37,6 +37,7 @@ unlike Simpack's piecewise-constant zones), the FE targets and the tuning error 
 
 from __future__ import annotations
 
+import json
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -46,6 +47,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import least_squares
 
+from turnout import cache
 from turnout.analysis.receptance import frequency_grid
 from turnout.atomic import atomic_output
 from turnout.errors import InputError
@@ -217,6 +219,18 @@ class TuningTable:
     # -- persistence ------------------------------------------------------------------------
     def save(self, path: str | Path) -> Path:
         """Write the table to an ``.npz`` file (atomically); :meth:`load` reads it back."""
+        target = Path(path)
+        with atomic_output(target) as temporary, open(temporary, "wb") as handle:
+            np.savez_compressed(handle, **self.to_arrays())  # type: ignore[arg-type]
+        return target
+
+    @classmethod
+    def load(cls, path: str | Path) -> TuningTable:
+        with np.load(Path(path), allow_pickle=False) as data:
+            return cls.from_arrays(data)
+
+    def to_arrays(self) -> dict[str, NDArray]:
+        """The table as named plain arrays (strings included, no objects): what is stored."""
         arrays: dict[str, NDArray] = {
             "frequency_hz": self.frequency_hz,
             "rails": np.array(list(self.rails), dtype=str),
@@ -229,28 +243,25 @@ class TuningTable:
             arrays[f"parameters_{i}"] = tuning.parameters
             arrays[f"static_{i}"] = tuning.fe_static_stiffness
             arrays[f"receptance_{i}"] = tuning.fe_receptance
-        target = Path(path)
-        with atomic_output(target) as temporary, open(temporary, "wb") as handle:
-            np.savez_compressed(handle, **arrays)  # type: ignore[arg-type]
-        return target
+        return arrays
 
     @classmethod
-    def load(cls, path: str | Path) -> TuningTable:
-        with np.load(Path(path), allow_pickle=False) as data:
-            f = np.asarray(data["frequency_hz"], dtype=float)
-            rails: dict[str, RailTuning] = {}
-            for i, name in enumerate(str(r) for r in data["rails"]):
-                x, p = data[f"position_{i}"], data[f"parameters_{i}"]
-                k, h = data[f"static_{i}"], data[f"receptance_{i}"]
-                rails[name] = RailTuning(name, x, p, k, h, _error(name, x, p, k, h, f))
-            options = dict(
-                zip(
-                    (str(n) for n in data["option_names"]),
-                    (float(v) for v in data["option_values"]),
-                    strict=True,
-                )
+    def from_arrays(cls, data: Mapping[str, NDArray]) -> TuningTable:
+        """The table from :meth:`to_arrays`' arrays (the tuning errors are recomputed)."""
+        f = np.asarray(data["frequency_hz"], dtype=float)
+        rails: dict[str, RailTuning] = {}
+        for i, name in enumerate(str(r) for r in data["rails"]):
+            x, p = data[f"position_{i}"], data[f"parameters_{i}"]
+            k, h = data[f"static_{i}"], data[f"receptance_{i}"]
+            rails[name] = RailTuning(name, x, p, k, h, _error(name, x, p, k, h, f))
+        options = dict(
+            zip(
+                (str(n) for n in data["option_names"]),
+                (float(v) for v in data["option_values"]),
+                strict=True,
             )
-            return cls(f, rails, str(data["model_name"]), options)
+        )
+        return cls(f, rails, str(data["model_name"]), options)
 
 
 def _interpolate(tuning: RailTuning, x: FloatArray) -> FloatArray:
@@ -386,33 +397,24 @@ def cached_tuning(
     """:func:`tune_corunning` with a disk cache: the table of the same FE matrices (M, C, K),
     rails, positions and options is read back instead of tuned again (a turnout's ~50 s).
 
-    The key is a sha256 of :func:`~turnout.analysis.modal_cache.matrix_hash` of the matrices
-    and of the rails, positions and options; ``cache_dir`` None is the modes' cache folder's
-    sibling ``corunning`` (``$TURNOUT_CACHE_DIR/../corunning`` or ``~/.cache/turnout/corunning``).
-    Files are written atomically; a damaged one is tuned again and replaced.
+    The key is a digest of :func:`~turnout.cache.matrix_hash` of the matrices and of the
+    rails, positions and options; with ``cache_dir`` None it is the ``corunning`` folder of
+    :mod:`turnout.cache` (under $TURNOUT_CACHE_DIR or ~/.cache/turnout), else that folder. A
+    damaged entry is warned about and tuned again.
     """
-    import hashlib
-    import json
-
-    from turnout.analysis.modal_cache import default_cache_dir, matrix_hash
-
     matrices = matrices or assemble(model)
     names = tuple(model.rail_names if rails is None else rails)
     where = {name: _positions_on(model, name, positions) for name in names}
-    h = hashlib.sha256(matrix_hash(matrices.M, matrices.C, matrices.K).encode())
-    h.update(json.dumps(sorted(options.items())).encode())
-    for name in names:
-        h.update(name.encode())
-        h.update(np.ascontiguousarray(where[name], dtype="<f8").tobytes())
-    folder = Path(cache_dir) if cache_dir is not None else default_cache_dir().parent / "corunning"
-    path = folder / f"{h.hexdigest()[:32]}.npz"
-    if path.exists():
-        try:
-            table = TuningTable.load(path)
-            if table.model_name == model.name and set(table.rails) == set(names):
-                return table
-        except (OSError, KeyError, ValueError):
-            pass  # tuned again below
+    key = cache.digest(
+        cache.matrix_hash(matrices.M, matrices.C, matrices.K),
+        json.dumps(sorted(options.items())),
+        *(part for name in names for part in (name, cache.array_digest(where[name]))),
+    )
+    stored = cache.load("corunning", key, cache_dir)
+    if stored is not None:
+        table = TuningTable.from_arrays(stored.arrays)
+        if table.model_name == model.name and set(table.rails) == set(names):
+            return table
     table = tune_corunning(
         model,
         rails=names,
@@ -420,8 +422,7 @@ def cached_tuning(
         matrices=matrices,
         **options,  # type: ignore[arg-type]
     )
-    folder.mkdir(parents=True, exist_ok=True)
-    table.save(path)
+    cache.store("corunning", key, table.to_arrays(), folder=cache_dir)
     return table
 
 

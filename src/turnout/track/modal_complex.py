@@ -32,9 +32,7 @@ Hermite map) and the load projection uses the same rows (ψ is its own left eige
 
 from __future__ import annotations
 
-import hashlib
 import os
-import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -43,7 +41,7 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from turnout.atomic import write_npz
+from turnout import cache
 from turnout.errors import InputError, TurnoutError
 from turnout.fe.assembly import SystemMatrices, assemble
 from turnout.fe.dofs import RY, RZ, UY, UZ
@@ -58,7 +56,6 @@ from turnout.validation import require_positive
 
 ComplexArray = NDArray[np.complex128]
 
-_FORMAT = "turnout-complex-modes-v1"
 #: relative tolerance of the partial-fraction identities checked after the decomposition
 IDENTITY_TOL = 1e-5  # relative; nearly defective pairs (ζ ≈ 1) lose a few digits
 #: damping ratios closer to 1 than this make a decoupled mode defective (critically damped)
@@ -172,48 +169,24 @@ def decoupled_modes(omega: FloatArray, zeta: FloatArray) -> tuple[ComplexModes, 
 # disk cache of the decomposition
 
 
-def _key(omega: FloatArray, D: FloatArray) -> str:
-    h = hashlib.sha256(_FORMAT.encode())
-    for a in (omega, D):
-        arr = np.ascontiguousarray(a, dtype="<f8")
-        h.update(np.asarray(arr.shape, dtype="<i8").tobytes())
-        h.update(arr.tobytes())
-    return h.hexdigest()
-
-
 def cached_complex_modes(
     omega: FloatArray, D: FloatArray, cache_dir: Path | str | None = None
 ) -> ComplexModes:
-    """:func:`complex_modes` with a disk cache (``complex-<sha256 of ω, D>.npz``).
+    """:func:`complex_modes` with a disk cache keyed by the digest of ω and D.
 
-    With cache_dir None the folder is the eigenmode cache's ($TURNOUT_CACHE_DIR or
-    ~/.cache/turnout/modes). Written to a temporary file and moved into place atomically; an
-    unreadable or foreign file counts as a miss.
+    With cache_dir None it is the ``complex-modes`` folder of :mod:`turnout.cache` (under
+    $TURNOUT_CACHE_DIR or ~/.cache/turnout), else that folder. A damaged entry is warned about
+    and decomposed again.
     """
-    from turnout.analysis.modal_cache import default_cache_dir
-
-    folder = default_cache_dir() if cache_dir is None else Path(os.fspath(cache_dir))
-    key = _key(omega, D)
-    path = folder / f"complex-{key}.npz"
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            if str(data["format"]) == _FORMAT and str(data["key"]) == key:
-                return ComplexModes(
-                    np.asarray(data["eigenvalues"], dtype=complex),
-                    np.asarray(data["shapes"], dtype=complex),
-                    np.asarray(data["weights"], dtype=float),
-                )
-    except (OSError, KeyError, ValueError, zipfile.BadZipFile, EOFError):
-        pass
+    folder = None if cache_dir is None else Path(os.fspath(cache_dir))
+    key = cache.array_digest(omega, D)
+    stored = cache.load("complex-modes", key, folder)
+    if stored is not None:
+        a = stored.arrays
+        return ComplexModes(a["eigenvalues"], a["shapes"], a["weights"])
     modes = complex_modes(omega, D)
-    write_npz(
-        path,
-        format=np.array(_FORMAT),
-        key=np.array(key),
-        eigenvalues=modes.eigenvalues,
-        shapes=modes.shapes,
-        weights=modes.weights,
-    )
+    arrays = {"eigenvalues": modes.eigenvalues, "shapes": modes.shapes, "weights": modes.weights}
+    cache.store("complex-modes", key, arrays, folder=folder)
     return modes
 
 
