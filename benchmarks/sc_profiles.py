@@ -17,7 +17,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from turnout.contact.profiles import Profile
-from turnout.design.sc_profiles import ScProfiles, nose_curves, sc_slices, switch_curves
+from turnout.contact.sc_curves import nose_curves, switch_curves
+from turnout.contact.sc_slices import sc_slices
+from turnout.design.sc_profiles import ScProfiles
 from turnout.design.turnout import TurnoutDesign
 
 OUT = Path(__file__).resolve().parents[1] / "docs" / "sc_profiles.png"

@@ -10,9 +10,11 @@ import pytest
 
 from turnout.contact.geometry import GAMMA, SEP
 from turnout.contact.profiles import FLANGE_BACK_LEAN, manchester_wheel, with_flange_back
+from turnout.contact.sc_curves import rail_head
+from turnout.contact.sc_slices import check_profile
 from turnout.contact.sliced_contact import SlicedContact
 from turnout.contact.slices import RailSlices
-from turnout.design.sc_profiles import ScProfiles, check_profile, rail_head
+from turnout.design.sc_profiles import ScProfiles
 
 PARAMS = ScProfiles()
 HEAD = rail_head(0.036)

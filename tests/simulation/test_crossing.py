@@ -6,7 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from turnout.design.sc_profiles import ScProfiles, nose_curves
+from turnout.contact.sc_curves import nose_curves
+from turnout.design.sc_profiles import ScProfiles
 from turnout.design.turnout import TurnoutDesign
 from turnout.report.peaks import crossing_peaks
 from turnout.results.simulation import simulation_dataset

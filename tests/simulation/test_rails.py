@@ -7,9 +7,10 @@ import math
 import numpy as np
 import pytest
 
+from turnout.contact.sc_curves import nose_curves, switch_curves
 from turnout.contact.wheelset import Layout, gauge_point, local_pose
 from turnout.design.plain_line import PlainLineDesign
-from turnout.design.sc_profiles import ScProfiles, nose_curves, switch_curves
+from turnout.design.sc_profiles import ScProfiles
 from turnout.design.turnout import TurnoutDesign
 from turnout.errors import InputError
 from turnout.model.plain_line import build_plain_line

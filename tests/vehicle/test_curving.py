@@ -169,6 +169,6 @@ def test_route_from_nodes_equals_the_geometry(manchester):
     q = np.linspace(-1e-3, 1e-3, 35)
     for x in (0.0, 50.0, 75.0, 150.0):
         np.testing.assert_array_equal(a.generalized_forces(q, q, x), b.generalized_forces(q, q, x))
-    assert b.static_equilibrium(X_IN_CURVE).total_wheel_load == pytest.approx(
-        a.static_equilibrium(X_IN_CURVE).total_wheel_load, rel=1e-12
+    assert static_equilibrium(b, X_IN_CURVE).total_wheel_load == pytest.approx(
+        static_equilibrium(a, X_IN_CURVE).total_wheel_load, rel=1e-12
     )

@@ -24,6 +24,11 @@ BoolArray = NDArray[np.bool_]
 GROUND = -1
 """Second node of a node-to-ground bushing."""
 
+NODE_ID_FACTOR = 1_000_000
+"""Node id = body code × NODE_ID_FACTOR + running index along the body (the paper's numbering),
+shared by the generators (:mod:`turnout.model.bodies`) and the deck reader, which recovers a
+deck's bodies from it."""
+
 
 @dataclass(frozen=True, eq=False)
 class BeamElements:

@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-NODE_ID_FACTOR = 1_000_000
+from turnout.fe.model import NODE_ID_FACTOR  # the numbering the deck reader also relies on
 
 PLAIN_LINE_RAILS = {"left_rail": 11, "right_rail": 12}
 SLEEPER_CODE_BASE = 1000

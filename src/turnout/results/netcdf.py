@@ -19,7 +19,7 @@ import numpy as np
 import xarray as xr
 from numpy.typing import NDArray
 
-import turnout
+from turnout._version import __version__
 from turnout.analysis.receptance import Receptance
 from turnout.analysis.static import TrackStiffness
 from turnout.atomic import atomic_output
@@ -41,7 +41,7 @@ def git_revision() -> str:
     try:
         result = subprocess.run(
             ["git", "rev-parse", "HEAD"],
-            cwd=Path(turnout.__file__).resolve().parent,
+            cwd=Path(__file__).resolve().parents[1],  # the package folder, in its checkout
             capture_output=True,
             text=True,
             timeout=5,
@@ -56,7 +56,7 @@ def git_revision() -> str:
 def provenance() -> dict[str, str]:
     """The global attributes every turnout file carries."""
     return {
-        "turnout_version": turnout.__version__,
+        "turnout_version": __version__,
         "git_revision": git_revision(),
         "created_utc": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
     }

@@ -5,14 +5,14 @@ the switch rail in the switch panel, the wing rail and the crossing nose in the 
 a running rail and its check rail. :class:`RouteRails` gives, for each wheel side and track
 position ``x``, the bodies within reach and the lateral position of each body's rail profile
 origin, together with each body's cross-sections (:class:`~turnout.contact.slices.RailSlices`,
-from :func:`~turnout.design.sc_profiles.sc_slices`).
+from :func:`~turnout.contact.sc_slices.sc_slices`).
 
 Frames
 ------
 The vehicle moves by arc length s along the route's centre line (s = 0 at the switch toe);
 :meth:`RouteRails.wheel_x` gives the wheel's ``x`` on its side's rail line (on the diverging
 route ρ sin(s/R), ρ = R ∓ e that rail line's radius; s itself on the through route).
-``x`` is the model's abscissa (the through-route abscissa, as :mod:`turnout.design.sc_profiles`
+``x`` is the model's abscissa (the through-route abscissa, as :mod:`turnout.contact.sc_slices`
 uses it on both routes) of the route's rail line on the wheel's side. The route's *nominal* rail
 profile origin on side σ (σ = −1 left, +1 right; ``side`` index 0 left, 1 right) is the route's
 rail centre line (TL/TR on the through route, the circles DL/DR of radius R ± e on the
@@ -75,8 +75,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from turnout.contact.sc_curves import rail_head
+from turnout.contact.sc_slices import full_profile, sc_slices
 from turnout.contact.slices import RailSlices
-from turnout.design.sc_profiles import BODY_SIDES, ScProfiles, full_profile, rail_head, sc_slices
+from turnout.design.sc_profiles import BODY_SIDES, ScProfiles
 from turnout.design.track_base import TrackDesign
 from turnout.design.turnout import TurnoutDesign
 from turnout.errors import InputError
@@ -229,7 +231,7 @@ class RouteRails:
         """The route's bodies on ``model`` (a turnout built from ``design``, or a plain line).
 
         ``route``: ``through`` or ``diverging`` (turnout only), facing move. ``params``: the
-        assumed switch and crossing geometry of :func:`~turnout.design.sc_profiles.sc_slices`.
+        assumed switch and crossing geometry of :func:`~turnout.contact.sc_slices.sc_slices`.
         """
         require_choice("route", route, ROUTES)
         reach_m = require_positive("reach_m", reach_m)

@@ -15,7 +15,7 @@ exactly the generalised forces of the wheelset's dofs (y, z, roll, pitch, yaw);
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -27,9 +27,6 @@ from turnout.vehicle import layout as lay
 from turnout.vehicle.assembly import VehicleArrays, build_arrays
 from turnout.vehicle.parameters import VehicleParameters
 from turnout.vehicle.track_geometry import TrackGeometry, TrackTables
-
-if TYPE_CHECKING:
-    from turnout.vehicle.static import StaticState
 
 FloatArray = NDArray[np.float64]
 
@@ -112,12 +109,6 @@ class VehicleModel:
     def with_geometry(self, geometry: TrackGeometry | TrackTables) -> VehicleModel:
         """The same vehicle and speed on another route."""
         return VehicleModel(self.params, self.speed, geometry)
-
-    def static_equilibrium(self, x_front: float = 0.0, **options: Any) -> StaticState:
-        """:func:`turnout.vehicle.static.static_equilibrium` of this model."""
-        from turnout.vehicle.static import static_equilibrium  # static imports this module
-
-        return static_equilibrium(self, x_front, **options)
 
     # -- structure -----------------------------------------------------------------------
     n_dofs = lay.N_DOFS

@@ -13,8 +13,7 @@ from collections.abc import Mapping
 import numpy as np
 from numpy.typing import NDArray
 
-from turnout.fe.model import Body
-from turnout.model.bodies import NODE_ID_FACTOR
+from turnout.fe.model import NODE_ID_FACTOR, Body
 
 
 def infer_bodies(

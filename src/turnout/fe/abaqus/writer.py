@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from turnout import __version__
+from turnout._version import __version__
 from turnout.atomic import atomic_output
 from turnout.design.sections import BeamSection
 from turnout.errors import InputError
