@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from turnout.atomic import write_text
+from turnout.plots import save_png
 from turnout.plots.forces import plot_wheel_rail_forces
 from turnout.results.simulation import simulation_dataset
 from turnout.simulation.case import load_case
@@ -60,10 +61,10 @@ def main() -> None:
             f"   {f['cpu_s_per_simulated_s']:6.1f} CPU s/s"
         )
     args.out.mkdir(parents=True, exist_ok=True)
-    plot_wheel_rail_forces(
-        runs, args.out / "coupled_plain_line.png",
-        title="Manchester vehicle, 160 km/h, plain line: every formulation",
-    )  # fmt: skip
+    figure = plot_wheel_rail_forces(
+        runs, title="Manchester vehicle, 160 km/h, plain line: every formulation"
+    )
+    save_png(figure, args.out / "coupled_plain_line.png")
     write_text(json.dumps(figures, indent=2) + "\n", args.out / "coupled_plain_line.json")
 
 

@@ -28,8 +28,84 @@ downwards. SI units throughout.
 """
 
 from importlib.metadata import PackageNotFoundError, version
+from typing import TYPE_CHECKING
 
 try:
     __version__ = version("turnout")
 except PackageNotFoundError:  # running from a source tree without installation
     __version__ = "0.0.0+unknown"
+
+# -- the Python API, loaded on first use (`import turnout` stays light) ---------------------------
+_EXPORTS = {
+    "load_case": "turnout.simulation.case",
+    "Case": "turnout.simulation.case",
+    "Simulation": "turnout.api.simulation",
+    "Result": "turnout.api.result",
+    "Study": "turnout.api.study",
+    "StudyResult": "turnout.api.study",
+    "FORMULATIONS": "turnout.track.registry",
+    "load_model": "turnout.model",
+    "assemble": "turnout.fe.assembly",
+    "point_map": "turnout.fe.interpolation",
+    "stiffness_along": "turnout.analysis.static",
+    "receptance": "turnout.analysis.receptance",
+    "frequency_grid": "turnout.analysis.receptance",
+    "receptance_at": "turnout.analysis.points",
+    "node_point": "turnout.analysis.points",
+    "eigenmodes_below": "turnout.analysis.modal",
+    "count_eigenvalues_below": "turnout.analysis.modal",
+    "analyse": "turnout.api.analyses",
+    "compare_receptance": "turnout.api.analyses",
+}
+
+__all__ = [
+    "FORMULATIONS",
+    "Case",
+    "Result",
+    "Simulation",
+    "Study",
+    "StudyResult",
+    "__version__",
+    "analyse",
+    "assemble",
+    "compare_receptance",
+    "count_eigenvalues_below",
+    "eigenmodes_below",
+    "frequency_grid",
+    "load_case",
+    "load_model",
+    "node_point",
+    "point_map",
+    "receptance",
+    "receptance_at",
+    "stiffness_along",
+]
+
+if TYPE_CHECKING:  # the names as a type checker sees them (at run time: __getattr__ below)
+    from turnout.analysis.modal import count_eigenvalues_below, eigenmodes_below
+    from turnout.analysis.points import node_point, receptance_at
+    from turnout.analysis.receptance import frequency_grid, receptance
+    from turnout.analysis.static import stiffness_along
+    from turnout.api.analyses import analyse, compare_receptance
+    from turnout.api.result import Result
+    from turnout.api.simulation import Simulation
+    from turnout.api.study import Study, StudyResult
+    from turnout.fe.assembly import assemble
+    from turnout.fe.interpolation import point_map
+    from turnout.model import load_model
+    from turnout.simulation.case import Case, load_case
+    from turnout.track.registry import FORMULATIONS
+
+
+def __getattr__(name: str) -> object:
+    if name in _EXPORTS:
+        import importlib
+
+        value = getattr(importlib.import_module(_EXPORTS[name]), name)
+        globals()[name] = value  # later look-ups are plain attribute reads
+        return value
+    raise AttributeError(f"module 'turnout' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_EXPORTS})

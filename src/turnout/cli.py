@@ -15,7 +15,6 @@ from enum import StrEnum
 from pathlib import Path
 from typing import Annotated, Any, NoReturn
 
-import numpy as np
 import typer
 from typer.core import TyperGroup
 
@@ -23,6 +22,10 @@ from turnout import cli_support as cs
 from turnout.cli_cache import register as register_cache
 from turnout.cli_simulation import register as register_simulation
 from turnout.errors import InputError, TurnoutError
+from turnout.track.registry import FORMULATIONS, frequency_formulations
+
+_FORMULATIONS = FORMULATIONS
+_FREQUENCY_FORMULATIONS = frequency_formulations()
 
 
 def _click_exception_type() -> type[Exception]:
@@ -135,6 +138,14 @@ FmaxOption = Annotated[float, typer.Option("--fmax", help="Highest frequency [Hz
 CacheOption = Annotated[
     Path | None, typer.Option("--cache-dir", file_okay=False, help="Cache folder for eigenmodes.")
 ]
+OptionOption = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--option",
+        metavar="NAME=VALUE",
+        help="Track formulation option, repeatable (modal_cutoff_hz=750, coupling_hz=500).",
+    ),
+]
 
 
 _NAMES = {"z": "vertical", "y": "lateral"}
@@ -154,19 +165,20 @@ def stiffness(
     out: OutOption = Path("results"),
 ) -> None:
     """Point stiffness [N/m] of a rail above every rail pad and at every mid-span."""
+    from turnout.analysis.points import default_rail
     from turnout.analysis.static import stiffness_along
-    from turnout.plots import plot_stiffness
+    from turnout.plots import plot_stiffness, save_png
     from turnout.results import stiffness_dataset, write_dataset
 
     loaded = cs.load(model, set_)
-    rail = rail or cs.default_rail(loaded.model)
+    rail = rail or default_rail(loaded.model)
     ts = stiffness_along(loaded.model, loaded.matrices, rail, direction=direction.value)
     stem = f"stiffness_{rail}_{direction.value}"
     files = [
         write_dataset(
             stiffness_dataset(ts), cs.output_path(out, stem, ".nc"), loaded.attrs("stiffness")
         ),
-        plot_stiffness(ts, cs.output_path(out, stem, ".png")),
+        save_png(plot_stiffness(ts), cs.output_path(out, stem, ".png")),
     ]
     k = ts.stiffness_N_per_m
     if json_:
@@ -206,17 +218,24 @@ def receptance(
     formulation: Annotated[
         str,
         typer.Option(
-            help="Track formulation whose own frequency response is wanted: fe (the direct "
-            "FE receptance), modal, modal-complex or corunning."
+            help="Track formulation whose own frequency response is wanted: "
+            + ", ".join(_FREQUENCY_FORMULATIONS)
+            + " (fe: the direct FE receptance)."
         ),
     ] = "fe",
-    cutoff: Annotated[float, typer.Option(help="Modal cut-off frequency [Hz].")] = 2000.0,
+    modal_cutoff_hz: Annotated[
+        float, typer.Option("--modal-cutoff-hz", help="Modal cut-off frequency [Hz].")
+    ] = 2000.0,
 ) -> None:
     """Point (and transfer) receptance [m/N] of rail points over a frequency range."""
+    from turnout.analysis.points import collect_points
     from turnout.analysis.receptance import frequency_grid
     from turnout.analysis.receptance import receptance as compute
-    from turnout.plots import plot_receptance
+    from turnout.plots import plot_receptance, save_png
+    from turnout.progress import reporting
     from turnout.results import receptance_dataset, write_dataset
+    from turnout.track.frequency import formulation_receptance
+    from turnout.track.registry import options_type
 
     if not at and not node:
         raise typer.BadParameter(
@@ -224,9 +243,9 @@ def receptance(
         )
     frequencies = frequency_grid(fmin, fmax, n)
     loaded = cs.load(model, set_)
-    points = cs.collect_points(loaded.model, at or [], node or [], direction.value)
+    points = collect_points(loaded.model, at or [], node or [], direction.value)
     if formulation == "fe":
-        with cs.progress_bar("receptance", cs.show_progress(json_)) as progress:
+        with reporting(cs.progress(json_), "receptance") as progress:
             rec = compute(
                 loaded.matrices,
                 [p.mapping(loaded.model) for p in points],
@@ -235,7 +254,11 @@ def receptance(
                 progress=progress,
             )
     else:
-        rec = cs.formulation_receptance(loaded, points, frequencies, formulation, cutoff)
+        takes_cutoff = "modal_cutoff_hz" in options_type(formulation).names()
+        options = {"modal_cutoff_hz": modal_cutoff_hz} if takes_cutoff else {}
+        rec = formulation_receptance(
+            loaded.model, points, frequencies, formulation, options, matrices=loaded.matrices
+        )
     stem = "receptance_" + points[0].label.replace(":", "_")
     stem += f"_{len(points)}points" if len(points) > 1 else ""
     stem += "" if formulation == "fe" else f"_{formulation}"
@@ -244,11 +267,10 @@ def receptance(
         "points": [p.as_dict() for p in points],
         "formulation": formulation,
     }
+    title = f"{_NAMES[direction.value]} receptance"
     files = [
         write_dataset(receptance_dataset(rec), cs.output_path(out, stem, ".nc"), attrs),
-        plot_receptance(
-            rec, cs.output_path(out, stem, ".png"), title=f"{_NAMES[direction.value]} receptance"
-        ),
+        save_png(plot_receptance(rec, title=title), cs.output_path(out, stem, ".png")),
     ]
     if json_:
         data: dict[str, Any] = {
@@ -260,9 +282,11 @@ def receptance(
             data["points"] = [p.label for p in points]
         cs.emit_json({**data, "files": files})
         return
+    from turnout.api.analyses import point_figures
+
     rows: list[tuple[str, Any]] = [("frequencies", f"{fmin:g}–{fmax:g} Hz, {n} log spaced")]
     for index in range(len(points)):
-        rows.append((points[index].label, cs.describe_point(cs.point_figures(rec, index), fmin)))
+        rows.append((points[index].label, cs.describe_point(point_figures(rec, index), fmin)))
     cs.print_table("Receptance", rows, files)
 
 
@@ -277,8 +301,8 @@ def compare_receptance(
     ] = None,
     direction: DirectionOption = Direction.z,
     formulations: Annotated[
-        str, typer.Option(help="Comma-separated: fe, modal, modal-complex, corunning.")
-    ] = "fe,modal,modal-complex,corunning",
+        str, typer.Option(help="Comma-separated: " + ", ".join(_FREQUENCY_FORMULATIONS) + ".")
+    ] = ",".join(_FREQUENCY_FORMULATIONS),
     cutoffs: Annotated[
         str, typer.Option(help="Modal cut-offs [Hz] for the cut-off study (Figure 16).")
     ] = "100,250,500,750,1000,2000",
@@ -289,68 +313,27 @@ def compare_receptance(
 ) -> None:
     """The paper's Figures 5–6 for every formulation (one figure per node), the modal damping
     law (Figure 4) and the modal cut-off study at the last node (Figure 16)."""
-    from turnout.analysis.receptance import Receptance, frequency_grid
-    from turnout.plots import plot_receptance
-    from turnout.plots.damping import plot_damping_law
-    from turnout.track.damping import ModalDampingLaw
+    from turnout.api.analyses import compare_receptance as compare
 
-    frequencies = frequency_grid(fmin, fmax, n)
-    loaded = cs.load(model, set_)
-    nodes = node or list(loaded.model.named_nodes)
-    if not nodes:
-        raise typer.BadParameter(
-            "this model has no named nodes: give --node", param_hint="'--node'"
-        )
-    names = [f.strip() for f in formulations.split(",") if f.strip()]
-    cuts = [float(c) for c in cutoffs.split(",") if c.strip()]
-    files: list[Path] = []
-    errors: dict[str, dict[str, float]] = {}
-
-    def combined(curves: dict[str, np.ndarray]) -> Receptance:
-        labels = tuple(curves)
-        values = np.zeros((frequencies.size, len(labels), len(labels)), dtype=complex)
-        for i, curve in enumerate(curves.values()):
-            values[:, i, i] = curve
-        return Receptance(frequencies, values, labels, labels)
-
-    for name in nodes:
-        point = cs.node_point(loaded.model, name, direction.value)
-        curves = {
-            f: cs.formulation_receptance(loaded, [point], frequencies, f, 2000.0).point()
-            for f in names
-        }
-        if "fe" in curves:
-            reference = np.log10(np.abs(curves["fe"]))
-            errors[name] = {
-                f: float(np.sqrt(np.mean((np.log10(np.abs(c)) - reference) ** 2)) * 20.0)
-                for f, c in curves.items()
-            }
-        files.append(
-            plot_receptance(
-                combined(curves), cs.output_path(out, f"compare_receptance_{name}", ".png"),
-                title=f"{_NAMES[direction.value]} receptance at {name} ({point.label})",
-            )
-        )  # fmt: skip
-    last = cs.node_point(loaded.model, nodes[-1], direction.value)
-    study = {
-        f"{c:g} Hz": cs.formulation_receptance(loaded, [last], frequencies, "modal", c).point()
-        for c in cuts
-    }
-    files.append(
-        plot_receptance(
-            combined(study), cs.output_path(out, f"modal_cutoffs_{nodes[-1]}", ".png"),
-            title=f"modal model, cut-off study at {nodes[-1]} (Figure 16)",
-        )
-    )  # fmt: skip
-    files.append(plot_damping_law(ModalDampingLaw(), cs.output_path(out, "damping_law", ".png")))
-    summary = {"nodes": nodes, "formulations": names, "cutoffs_hz": cuts,
-               "rms_amplitude_difference_to_fe_dB": errors, "files": files}  # fmt: skip
+    summary = compare(
+        model,
+        overrides=cs.overrides(set_),
+        nodes=node,
+        direction=direction.value,
+        formulations=cs.names(formulations),
+        cutoffs=cs.frequencies("--cutoffs", cutoffs),
+        fmin_hz=fmin,
+        fmax_hz=fmax,
+        n=n,
+        out=out,
+    )
     if json_:
         cs.emit_json(summary)
         return
+    errors = summary["rms_amplitude_difference_to_fe_dB"]
     rows = [(f"{node} {f}", f"{e:.2f} dB RMS vs fe") for node, d in errors.items()
             for f, e in d.items()]  # fmt: skip
-    cs.print_table("Receptance comparison", rows, files)
+    cs.print_table("Receptance comparison", rows, [Path(p) for p in summary["files"]])
 
 
 @app.command("moving-load")
@@ -358,9 +341,7 @@ def moving_load(
     model: ModelOption = "plain-line",
     set_: SetOption = None,
     json_: JsonOption = False,
-    formulation: Annotated[
-        str, typer.Option(help="fe, cosim, modal, modal-complex or corunning.")
-    ] = "fe",
+    formulation: Annotated[str, typer.Option(help=", ".join(_FORMULATIONS) + ".")] = "fe",
     speed_kmh: Annotated[float, typer.Option("--speed-kmh", help="Speed [km/h].")] = 160.0,
     load_kn: Annotated[float, typer.Option("--load-kN", help="Load per wheel [kN].")] = 54.55,
     axles: Annotated[
@@ -372,11 +353,14 @@ def moving_load(
         float | None,
         typer.Option("--start-m", help="Leading axle's start [m]; default: all wheels on track."),
     ] = None,
+    option: OptionOption = None,
     out: OutOption = Path("results"),
 ) -> None:
     """Constant wheel loads moving along the straight (through) route: rail displacement under
     each wheel and the formulation's CPU seconds per simulated second."""
+    from turnout.plots import save_png
     from turnout.plots.moving_load import plot_moving_load
+    from turnout.progress import reporting
     from turnout.results.netcdf import moving_load_dataset, write_dataset
     from turnout.track.moving_load import (
         MANCHESTER_AXLES_M,
@@ -397,23 +381,26 @@ def moving_load(
         float(loaded.model.coords[loaded.model.rail(r).nodes, 0].min()) for r in route.rails
     )
     x0 = x_min + offsets[-1] + 1.0 if start is None else start
-    track = moving_load_track(formulation, loaded.model, dt, route, matrices=loaded.matrices)
+    track = moving_load_track(
+        formulation, loaded.model, dt, route, cs.options(option), matrices=loaded.matrices
+    )
     steps = max(round(distance / (speed * dt)), 1)
-    with cs.progress_bar("moving load", cs.show_progress(json_)) as progress:
-        run = run_moving_loads(
-            track, route, start_x_m=x0, speed_m_per_s=speed, wheel_load_N=1e3 * load_kn,
-            steps=steps, axles=offsets, progress=progress,
-        )  # fmt: skip
+    try:
+        with reporting(cs.progress(json_), "moving load") as progress:
+            run = run_moving_loads(
+                track, route, start_x_m=x0, speed_m_per_s=speed, wheel_load_N=1e3 * load_kn,
+                steps=steps, axles=offsets, progress=progress,
+            )  # fmt: skip
+    finally:
+        track.close()
     stem = f"moving_load_{formulation}"
     attrs = {**loaded.attrs("moving-load"), "formulation": formulation, "speed_kmh": speed_kmh,
              "load_kN": load_kn, "dt_s": dt}  # fmt: skip
+    title = f"{formulation}: {speed_kmh:g} km/h, {load_kn:g} kN per wheel"
     files = [
         write_dataset(moving_load_dataset(run), cs.output_path(out, stem, ".nc"), attrs),
-        plot_moving_load(
-            run, cs.output_path(out, stem, ".png"),
-            title=f"{formulation}: {speed_kmh:g} km/h, {load_kn:g} kN per wheel",
-        ),
-    ]  # fmt: skip
+        save_png(plot_moving_load(run, title=title), cs.output_path(out, stem, ".png")),
+    ]
     summary = {
         "formulation": formulation,
         "steps": steps,
@@ -448,6 +435,7 @@ def modes(
 ) -> None:
     """Eigenfrequencies [Hz] of the undamped track below --fmax (or only their number)."""
     from turnout.analysis import modal  # lazily: the CLI works while modal is being changed
+    from turnout.api.analyses import compute_modes
     from turnout.validation import require_positive, require_positive_int
 
     require_positive("fmax", fmax)
@@ -462,7 +450,7 @@ def modes(
         return
     if vtk:
         require_positive_int("max-vtk-modes", max_vtk_modes)
-    result, path = _compute_modes(loaded, fmax, cache_dir, out, cs.show_progress(json_))
+    result, path = compute_modes(loaded, fmax, cache_dir, out, cs.progress(json_))
     files = [path]
     if vtk:
         from turnout.results.vtk import write_modes_vtk
@@ -479,33 +467,15 @@ def modes(
     cs.print_table("Eigenmodes", rows, files)
 
 
-def _compute_modes(
-    loaded: cs.Loaded, fmax: float, cache_dir: Path | None, out: Path, show: bool
-) -> tuple[Any, Path]:
-    """Eigenmodes below ``fmax`` [Hz] (cached when ``cache_dir`` is given) and their file."""
-    from turnout.analysis import modal
-    from turnout.results import modes_dataset, write_dataset
-
-    K, M = loaded.matrices.K, loaded.matrices.M
-    with cs.progress_bar("eigenmodes", show) as progress:
-        if cache_dir is not None:
-            result = modal.cached_eigenmodes_below(
-                K, M, fmax, cache_dir=cache_dir, progress=progress
-            )
-        else:
-            result = modal.eigenmodes_below(K, M, fmax, progress=progress)
-    attrs = {**loaded.attrs("modes"), "fmax_hz": fmax}
-    path = write_dataset(modes_dataset(result), cs.output_path(out, "modes", ".nc"), attrs)
-    return result, path
-
-
 @model_app.command("info")
 def model_info(
     model: ModelOption = "plain-line", set_: SetOption = None, json_: JsonOption = False
 ) -> None:
     """Size and make-up of a model: nodes, elements by type, active dofs, rails, length."""
+    from turnout.analysis.points import model_info as info_of
+
     built, _ = cs.build(model, set_)
-    info = cs.model_info(built)
+    info = info_of(built)
     if json_:
         cs.emit_json(info)
         return
@@ -584,11 +554,12 @@ def model_plot(
     ] = None,
 ) -> None:
     """Top view of the model: rails (named, one colour each), sleepers and named nodes."""
+    from turnout.plots import save_png
     from turnout.plots.layout import plot_layout
 
     built, _ = cs.build(model, set_)
     panels = [cs.parse_panel(text) for text in panel] if panel else "auto"
-    path = plot_layout(built, output, panels=panels)
+    path = save_png(plot_layout(built, panels=panels), output)
     if json_:
         cs.emit_json({"model": built.name, "files": [path]})
         return
@@ -614,76 +585,23 @@ def analyse(
     """The standard track analyses: stiffness along a rail, point receptances (at the model's
     named reference nodes, the paper's Table 2, where it has them; else above a sleeper and at
     mid-span at mid-length), and all modes below --fmax with their count."""
-    from turnout.analysis import modal  # lazily: the CLI works while modal is being changed
-    from turnout.analysis.receptance import frequency_grid
-    from turnout.analysis.receptance import receptance as compute
-    from turnout.analysis.static import stiffness_along
-    from turnout.plots import plot_receptance, plot_stiffness
-    from turnout.results import receptance_dataset, stiffness_dataset, write_dataset
+    from turnout.api.analyses import analyse as run_analyses
 
-    frequencies = frequency_grid(fmin, fmax, n)
-    loaded = cs.load(model, set_)
-    built, show = loaded.model, cs.show_progress(json_)
-    rail = cs.default_rail(built)
-    files: list[Path] = []
-    ts = stiffness_along(built, loaded.matrices, rail, direction="z")
-    stem = f"stiffness_{rail}_z"
-    files.append(write_dataset(stiffness_dataset(ts), out / f"{stem}.nc", loaded.attrs("analyse")))
-    files.append(plot_stiffness(ts, out / f"{stem}.png"))
-    above, between = cs.mid_length_positions(built, rail)
-    k_at = dict(zip(ts.position_m.tolist(), ts.stiffness_N_per_m.tolist(), strict=True))
-    summary: dict[str, Any] = {**cs.model_info(built), "overrides": loaded.overrides}
-    summary["fmin_hz"], summary["fmax_hz"] = fmin, fmax
-    summary["stiffness"] = {
-        "rail": rail,
-        "direction": "z",
-        "min_N_per_m": float(ts.stiffness_N_per_m.min()),
-        "mean_N_per_m": float(ts.stiffness_N_per_m.mean()),
-        "max_N_per_m": float(ts.stiffness_N_per_m.max()),
-        "above_sleeper_N_per_m": k_at.get(above),
-        "mid_span_N_per_m": k_at.get(between),
-    }
-    summary["receptance"] = {}
-    where_names: tuple[str, ...] = ("above_sleeper", "mid_span")
-    if built.named_nodes:
-        where_names = tuple(built.named_nodes)
-    for name, direction in (("vertical", "z"), ("lateral", "y")):
-        if built.named_nodes:
-            points = [cs.node_point(built, node, direction) for node in built.named_nodes]
-        else:
-            points = [cs.RailPoint(rail, x, direction) for x in (above, between)]
-        with cs.progress_bar(f"{name} receptance", show) as progress:
-            rec = compute(
-                loaded.matrices,
-                [p.mapping(built) for p in points],
-                frequencies,
-                labels=[p.label for p in points],
-                progress=progress,
-            )
-        attrs = {**loaded.attrs("analyse"), "points": [p.as_dict() for p in points]}
-        files.append(write_dataset(receptance_dataset(rec), out / f"receptance_{name}.nc", attrs))
-        title = f"{name} point receptance at " + ", ".join(where_names).replace("_", " ")
-        files.append(plot_receptance(rec, out / f"receptance_{name}.png", title=title))
-        summary["receptance"][name] = {
-            where: {**p.as_dict(), **cs.point_figures(rec, i)}
-            for i, (where, p) in enumerate(zip(where_names, points, strict=True))
-        }
-    count = modal.count_eigenvalues_below(loaded.matrices.K, loaded.matrices.M, fmax)
-    summary["modes"] = {"fmax_hz": fmax, "n_modes": count}
-    if not mode_count_only:
-        result, path = _compute_modes(loaded, fmax, cache_dir, out, show)
-        files.append(path)
-        summary["modes"]["n_modes_computed"] = int(result.frequencies_hz.size)
-        if result.frequencies_hz.size != count:
-            sys.stderr.write(
-                f"warning: {result.frequencies_hz.size} modes computed, {count} counted\n"
-            )
-    summary["files"] = [str(p) for p in files]
-    files.append(cs.write_json(summary, out / "summary.json"))
+    summary = run_analyses(
+        model,
+        overrides=cs.overrides(set_),
+        out=out,
+        fmin_hz=fmin,
+        fmax_hz=fmax,
+        n=n,
+        mode_count_only=mode_count_only,
+        cache_dir=cache_dir,
+        progress=cs.progress(json_),
+    )
     if json_:
         cs.emit_json(summary)
         return
-    _print_summary(summary, files)
+    _print_summary(summary, [*map(Path, summary["files"]), out / "summary.json"])
 
 
 def _print_summary(summary: dict[str, Any], files: Sequence[Path]) -> None:

@@ -1,16 +1,16 @@
-"""``turnout run CASE.toml`` and ``turnout plot RESULT.nc``: the coupled simulation's commands."""
+"""``turnout run``, ``turnout plot`` and ``turnout compare``: the coupled simulation's commands,
+each a call of the Python API (:class:`turnout.Simulation`, :class:`turnout.Result`,
+:class:`turnout.Study`)."""
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 from typing import Annotated, Any
 
-import numpy as np
 import typer
 
 from turnout import cli_support as cs
-from turnout.errors import InputError
+from turnout.track.registry import FORMULATIONS
 
 JsonOption = Annotated[
     bool, typer.Option("--json", help="Print key figures as one JSON object on stdout, only.")
@@ -21,8 +21,14 @@ def run_case(
     case_file: Annotated[Path, typer.Argument(help="Case TOML file (see cases/).")],
     formulation: Annotated[
         str | None,
+        typer.Option(help="Override the case's formulation: " + ", ".join(FORMULATIONS) + "."),
+    ] = None,
+    option: Annotated[
+        list[str] | None,
         typer.Option(
-            help="Override the case's formulation: fe, cosim, modal, modal-complex, corunning."
+            "--option",
+            metavar="NAME=VALUE",
+            help="Formulation option, repeatable (modal_cutoff_hz=750; see track/options.py).",
         ),
     ] = None,
     out: Annotated[
@@ -35,48 +41,21 @@ def run_case(
 ) -> None:
     """Run the vehicle over the track of a case: wheel-rail forces, contact, rail and vehicle
     motion to netCDF (written atomically; Ctrl-C keeps what was computed, flagged incomplete)."""
-    from dataclasses import replace
-
-    from turnout.results.netcdf import write_dataset
-    from turnout.results.simulation import simulation_dataset
-    from turnout.simulation.case import load_case
-    from turnout.simulation.run import Runner, build_simulation
-    from turnout.track.registry import FORMULATIONS
+    from turnout.api.simulation import Simulation
     from turnout.validation import require_choice
 
-    case = load_case(case_file)
     if formulation is not None:
         require_choice("--formulation", formulation, FORMULATIONS)
-        case = case.with_formulation(formulation)
-    if distance is not None:
-        case = replace(case, distance_m=distance)
-    path = out or Path(case.output.replace("{formulation}", case.formulation))
-    sim = build_simulation(case)
-    try:
-        with cs.progress_bar(f"run {case.formulation}", cs.show_progress(json_)) as progress:
-            record = Runner(sim).run(progress)
-    finally:
-        close = getattr(sim.track, "close", None)
-        if close is not None:
-            close()
-    ds = simulation_dataset(
-        record, case, sim.vehicle.axle_offsets, {"n_track_dofs": sim.model.dofs.n_dofs}
-    )
-    write_dataset(ds, path)
-    peaks = {str(w): float(ds["Q"].sel(wheel=w).max()) for w in ds.wheel.values}
-    summary: dict[str, Any] = {
-        "output": str(path),
-        "complete": record.complete,
-        "steps": record.steps_done,
-        "cpu_s_per_simulated_s": ds.attrs["cpu_s_per_simulated_s"],
-        "max_Q_N": peaks,
-        "static_Q_N": float(np.asarray(record.Q[0]).mean()),
-    }
+    with Simulation(case_file, formulation, distance_m=distance, **cs.options(option)) as sim:
+        path = out or sim.case.output_path
+        result = sim.run(progress=cs.progress(json_))
+    result.save(path)
+    summary: dict[str, Any] = {"output": str(path), **result.summary()}
     if json_:
         cs.emit_json(summary)
     else:
         cs.print_table("Run", [(k, v) for k, v in summary.items() if k != "output"], [path])
-    if not record.complete:
+    if not result.complete:
         raise typer.Exit(130)
 
 
@@ -88,20 +67,57 @@ def plot_result(
     axle: Annotated[int, typer.Option(help="Axle to draw, 1 = leading.")] = 1,
 ) -> None:
     """Q and Y of an axle against position (the paper's Figs 8-9)."""
-    from turnout.plots.forces import plot_wheel_rail_forces
-    from turnout.results.netcdf import read_dataset
+    from turnout.api.result import Result
+    from turnout.errors import InputError
+    from turnout.plots import save_png
 
     if axle not in (1, 2, 3, 4):
         raise InputError("--axle", axle, "1, 2, 3 or 4")
-    if not result.exists():
-        raise InputError("result", str(result), "an existing netCDF file from `turnout run`")
-    ds = read_dataset(result)
-    if "Q" not in ds:
-        raise InputError("result", str(result), "a netCDF file written by `turnout run`")
-    path = out or result.with_suffix(".png")
-    title = f"{ds.attrs.get('formulation', '')}, {ds.attrs.get('speed_kmh', '')} km/h"
-    plot_wheel_rail_forces(ds, path, axle=axle, title=title)
+    path = save_png(Result.load(result).plot_axle(axle), out or result.with_suffix(".png"))
     typer.echo(str(path))
+
+
+def compare(
+    route: Annotated[str, typer.Option(help="through, diverging or both.")] = "through",
+    formulations: Annotated[
+        str, typer.Option(help="Comma-separated: " + ",".join(FORMULATIONS) + ".")
+    ] = ",".join(FORMULATIONS),
+    cutoffs: Annotated[
+        str, typer.Option(help="Modal cut-offs of the study on the through route [Hz].")
+    ] = "100,250,500,750,1000,2000",
+    quick: Annotated[bool, typer.Option(help="A short plain-line version (for tests).")] = False,
+    executor: Annotated[
+        str, typer.Option(help="dask (independent tasks on a cluster) or serial (here).")
+    ] = "dask",
+    scheduler: Annotated[
+        str | None, typer.Option(help="Address of a running Dask scheduler (default: local).")
+    ] = None,
+    workers: Annotated[
+        int | None,
+        typer.Option(help="Local Dask workers (default: one per core; 0: serial, here)."),
+    ] = None,
+    out: Annotated[Path, typer.Option("--out", file_okay=False)] = Path("results"),
+    json_: JsonOption = False,
+) -> None:
+    """Run the formulations side by side on Dask and write results/report.html."""
+    from turnout.api.study import Study
+
+    if workers == 0:  # the former way of saying "no cluster"
+        executor, workers = "serial", None
+    study = Study.comparison(
+        route, cs.names(formulations), cs.frequencies("--cutoffs", cutoffs), quick=quick, out=out
+    )
+    done = study.run(executor, scheduler=scheduler, workers=workers, progress=cs.progress(json_))
+    report = done.report(out)
+    if json_:
+        cs.emit_json({"report": str(report), "runs": done.summaries, "wall_s": done.wall_s})
+        return
+    from turnout.report.agreement import agreement_rows
+
+    rows = [(s["label"], f"{s['cpu_s_per_simulated_s']:.1f} CPU s/s") for s in done.summaries]
+    rows.append(("wall time of the comparison", f"{done.wall_s:.0f} s"))
+    cs.print_table("Compare", rows)
+    cs.print_table("Agreement with fe", agreement_rows(done.agreement(out)), [report])
 
 
 def register(app: typer.Typer) -> None:
@@ -109,52 +125,3 @@ def register(app: typer.Typer) -> None:
     app.command("run")(run_case)
     app.command("plot")(plot_result)
     app.command("compare")(compare)
-
-
-def compare(
-    route: Annotated[str, typer.Option(help="through, diverging or both.")] = "through",
-    formulations: Annotated[
-        str, typer.Option(help="Comma-separated: fe,cosim,modal,modal-complex,corunning.")
-    ] = "fe,cosim,modal,modal-complex,corunning",
-    cutoffs: Annotated[
-        str, typer.Option(help="Modal cut-offs of the study on the through route [Hz].")
-    ] = "100,250,500,750,1000,2000",
-    quick: Annotated[bool, typer.Option(help="A short plain-line version (for tests).")] = False,
-    scheduler: Annotated[
-        str | None, typer.Option(help="Address of a running Dask scheduler (default: local).")
-    ] = None,
-    workers: Annotated[
-        int | None, typer.Option(help="Local Dask workers (default: one per core; 0: none).")
-    ] = None,
-    out: Annotated[Path, typer.Option("--out", file_okay=False)] = Path("results"),
-    json_: JsonOption = False,
-) -> None:
-    """Run the formulations side by side on Dask and write results/report.html."""
-    from turnout.report.compare import plan, prepare_modes, run_tasks
-    from turnout.report.html import write_report
-
-    started = time.perf_counter()
-    routes = ["through", "diverging"] if route == "both" else [route]
-    names = [n.strip() for n in formulations.split(",") if n.strip()]
-    try:
-        cut = [float(c) for c in cutoffs.split(",") if c.strip()]
-    except ValueError:
-        raise InputError("--cutoffs", cutoffs, "comma-separated frequencies in Hz") from None
-    tasks = plan(routes, names, cut, out, quick=quick)
-    prepare_modes(tasks)
-    with cs.progress_bar("compare", cs.show_progress(json_)) as progress:
-        summaries = run_tasks(tasks, scheduler=scheduler, workers=workers, progress=progress)
-    wall_s = time.perf_counter() - started  # modes, cluster start-up and runs
-    report = write_report(summaries, out, wall_s=wall_s)
-    if json_:
-        cs.emit_json({"report": str(report), "runs": summaries, "wall_s": wall_s})
-    else:
-        import json
-
-        from turnout.report.agreement import agreement_rows
-
-        rows = [(s["label"], f"{s['cpu_s_per_simulated_s']:.1f} CPU s/s") for s in summaries]
-        rows.append(("wall time of the comparison", f"{wall_s:.0f} s"))
-        cs.print_table("Compare", rows)
-        numbers = json.loads(report.with_name("agreement.json").read_text(encoding="utf-8"))
-        cs.print_table("Agreement with fe", agreement_rows(numbers), [report])

@@ -9,7 +9,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 import xarray as xr
+from matplotlib.figure import Figure
 
+from turnout.errors import InputError
+from turnout.plots import save_png
 from turnout.plots._scale import off_scale, robust_limits
 from turnout.plots.body_forces import (
     _bodies_drawn,
@@ -96,14 +99,29 @@ def test_robust_limits_leave_off_a_spike_only():
 def test_the_figures_are_written_and_closed(tmp_path):
     open_before = plt.get_fignums()
     runs = {"fe": tiny_run(), "plain": tiny_run().drop_vars(["Q_body", "Y_body", "body"])}
-    path = plot_forces_per_body(runs, tmp_path / "f.png", xlim=(46.0, 47.0), title="t")
+    figure = plot_forces_per_body(runs, xlim=(46.0, 47.0), title="t")
+    path = save_png(figure, tmp_path / "f.png")
     assert matplotlib.image.imread(path).shape[:2] == (1125, 1650)
-    path = plot_wheel_force(
-        runs, tmp_path / "q.png", wheel="axle1_right", reference=("ref", tiny_run())
-    )
+    figure = plot_wheel_force(runs, wheel="axle1_right", reference=("ref", tiny_run()))
+    path = save_png(figure, tmp_path / "q.png")
     assert matplotlib.image.imread(path).shape[:2] == (675, 1275)
     assert plt.get_fignums() == open_before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["f.png", "q.png"]
+
+
+def test_the_force_figures_draw_on_the_axes_or_figure_given():
+    figure = Figure()
+    axes = figure.subplots(1, 2)
+    assert plot_wheel_force(tiny_run(), wheel="axle1_right", ax=axes[1], variable="Y") is figure
+    assert axes[1].get_lines() and not axes[0].get_lines()
+    assert axes[1].get_ylabel().startswith("Y")
+    other = Figure()
+    assert plot_forces_per_body({"fe": tiny_run()}, fig=other) is other
+    assert len(other.axes) == 4
+    with pytest.raises(InputError, match="wheel"):
+        plot_wheel_force(tiny_run(), wheel="axle9_left")
+    with pytest.raises(InputError, match="variable"):
+        plot_wheel_force(tiny_run(), wheel="axle1_left", variable="N")
 
 
 @pytest.mark.parametrize("wheel", ["axle1_left", "axle1_right"])

@@ -1,4 +1,5 @@
-"""Figures: PNG files written atomically, valid, and no figure left open."""
+"""Figures: drawn on the axes or figure given (else their own), PNG files written atomically,
+valid, and no figure left open."""
 
 from __future__ import annotations
 
@@ -8,12 +9,15 @@ import matplotlib.image
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
+from matplotlib.figure import Figure
 
 from turnout.analysis.receptance import Receptance
 from turnout.analysis.static import TrackStiffness
 from turnout.errors import InputError
-from turnout.plots import plot_receptance, plot_stiffness
+from turnout.plots import plot_receptance, plot_stiffness, save_png
+from turnout.plots.damping import plot_damping_law
 from turnout.results import receptance_dataset
+from turnout.track.damping import ModalDampingLaw
 
 LABELS = ("left_rail:6.3:z", "left_rail:6:z")
 
@@ -38,7 +42,8 @@ def assert_png(path: Path, width_px: int, height_px: int) -> None:
 @pytest.mark.parametrize("xscale", ["linear", "log"])
 def test_plot_receptance_writes_png_and_closes(tmp_path: Path, xscale: str) -> None:
     open_before = plt.get_fignums()
-    path = plot_receptance(make_receptance(), tmp_path / "r.png", title="test", xscale=xscale)
+    figure = plot_receptance(make_receptance(), title="test", xscale=xscale)
+    path = save_png(figure, tmp_path / "r.png")
     assert path == tmp_path / "r.png"
     assert_png(path, 1050, 900)
     assert plt.get_fignums() == open_before
@@ -46,14 +51,14 @@ def test_plot_receptance_writes_png_and_closes(tmp_path: Path, xscale: str) -> N
 
 def test_plot_receptance_from_dataset_and_selected_points(tmp_path: Path) -> None:
     ds = receptance_dataset(make_receptance())
-    assert_png(plot_receptance(ds, tmp_path / "r.png", points=[LABELS[1]]), 1050, 900)
+    assert_png(save_png(plot_receptance(ds, points=[LABELS[1]]), tmp_path / "r.png"), 1050, 900)
 
 
 def test_plot_receptance_rejects_bad_options(tmp_path: Path) -> None:
     with pytest.raises(InputError, match="xscale"):
-        plot_receptance(make_receptance(), tmp_path / "r.png", xscale="symlog")
+        plot_receptance(make_receptance(), xscale="symlog")
     with pytest.raises(InputError, match="points"):
-        plot_receptance(make_receptance(), tmp_path / "r.png", points=["nowhere"])
+        plot_receptance(make_receptance(), points=["nowhere"])
     assert list(tmp_path.iterdir()) == []
 
 
@@ -61,5 +66,18 @@ def test_plot_stiffness_writes_png_and_closes(tmp_path: Path) -> None:
     x = np.linspace(0.3, 11.7, 39)
     ts = TrackStiffness("left_rail", "z", x, 6e7 + 1e6 * np.cos(2 * np.pi * x / 0.6))
     open_before = plt.get_fignums()
-    assert_png(plot_stiffness(ts, tmp_path / "sub" / "k.png"), 1200, 525)
+    assert_png(save_png(plot_stiffness(ts), tmp_path / "sub" / "k.png"), 1200, 525)
     assert plt.get_fignums() == open_before
+
+
+def test_figures_draw_on_the_axes_or_figure_given() -> None:
+    x = np.linspace(0.3, 11.7, 39)
+    ts = TrackStiffness("left_rail", "z", x, 6e7 + 1e6 * np.cos(2 * np.pi * x / 0.6))
+    figure = Figure()
+    left, right = figure.subplots(1, 2)
+    assert plot_stiffness(ts, ax=left) is figure
+    assert plot_damping_law(ModalDampingLaw(), ax=right) is figure
+    assert left.get_lines() and right.get_lines()
+    other = Figure()
+    assert plot_receptance(make_receptance(), fig=other) is other
+    assert len(other.axes) == 2

@@ -10,14 +10,14 @@ from __future__ import annotations
 
 import json
 from collections.abc import Mapping, Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import xarray as xr
+from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-from turnout.plots._common import new_figure, save_png, within
+from turnout.plots._common import figure_of, within
 from turnout.plots._scale import Curve, apply_robust_limits
 
 STYLES: tuple[Any, ...] = (
@@ -87,23 +87,24 @@ def _bodies_drawn(
 
 def plot_forces_per_body(
     runs: Mapping[str, xr.Dataset],
-    path: str | Path,
     *,
+    fig: Figure | None = None,
     axle: int = 1,
     title: str = "",
     xlim: tuple[float, float] | None = None,
-) -> Path:
+) -> Figure:
     """Q (top) and Y (bottom) [kN] on each rail body under the left (left column) and right
     wheel of ``axle`` (1 = leading) against the wheel's model x [m]; one colour per run (label →
     dataset, named in the figure's legend), one line style per rail body (named in the legend
     of its wheel's column), the wheel's total thin and pale. ``xlim`` [m] restricts the drawn
     stretch (a panel of the turnout). Runs without per-body forces draw their totals only. A
     rare spike is left off the axes and named in a note (see
-    :func:`turnout.plots._scale.robust_limits`)."""
+    :func:`turnout.plots._scale.robust_limits`). Draws on ``fig`` (else a new figure); returns
+    the figure."""
     wheels = (f"axle{axle}_left", f"axle{axle}_right")
     bodies = [_bodies_drawn(runs, wheel, xlim) for wheel in wheels]
     short = short_body_names([b for names in bodies for b in dict.fromkeys(names)])
-    figure = new_figure((11.0, 7.5))
+    figure = figure_of(fig, (11.0, 7.5))
     axes = figure.subplots(2, 2, sharex=True, sharey="row")
     colours = [f"C{i % 10}" for i in range(len(runs))]
     drawn: dict[tuple[int, int], list[Curve]] = {(r, c): [] for r in (0, 1) for c in (0, 1)}
@@ -149,4 +150,4 @@ def plot_forces_per_body(
         handles=handles, loc="outside lower center", ncol=min(len(handles), 8), fontsize=8
     )
     figure.suptitle(title or f"wheel–rail forces per rail body, axle {axle}")
-    return save_png(figure, path)
+    return figure

@@ -2,24 +2,24 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
 
-from turnout.plots._common import new_figure, save_png
+from turnout.plots._common import axes_of
 from turnout.track.damping import ModalDampingLaw
 
 
 def plot_damping_law(
     law: ModalDampingLaw,
-    path: str | Path,
     *,
+    ax: Axes | None = None,
     fmax_hz: float = 2000.0,
     modes_hz: np.ndarray | None = None,
-) -> Path:
-    """ζ(f) on a logarithmic ζ axis, with the retained modes' ratios as dots if given."""
-    figure = new_figure((6.0, 3.5))
-    axes = figure.subplots()
+) -> Figure:
+    """ζ(f) on a logarithmic ζ axis, with the retained modes' ratios as dots if given, on
+    ``ax`` (else a new figure); returns the figure."""
+    figure, axes = axes_of(ax, (6.0, 3.5))
     f = np.linspace(1.0, fmax_hz, 800)
     axes.semilogy(f, law(f), lw=1.5, label="damping law")
     if modes_hz is not None:
@@ -31,4 +31,4 @@ def plot_damping_law(
     axes.set_xlim(0.0, fmax_hz)
     axes.grid(alpha=0.3, which="both")
     axes.set_title("modal damping law (the paper's Figure 4)")
-    return save_png(figure, path)
+    return figure

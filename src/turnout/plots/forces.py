@@ -4,29 +4,35 @@ paper's Figs 8–10, 13–15; per rail body: :mod:`turnout.plots.body_forces`)."
 from __future__ import annotations
 
 from collections.abc import Mapping
-from pathlib import Path
 from typing import Any
 
 import xarray as xr
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
 
-from turnout.plots._common import new_figure, save_png, within
+from turnout.errors import InputError
+from turnout.plots._common import axes_of, figure_of, within
 from turnout.plots._scale import Curve, apply_robust_limits
+
+VARIABLES = {"Q": "Q", "Y": "Y (+ outwards)"}
+"""The wheel–rail forces :func:`plot_wheel_force` draws, with their axis names."""
 
 
 def plot_wheel_rail_forces(
     runs: Mapping[str, xr.Dataset] | xr.Dataset,
-    path: str | Path,
     *,
+    fig: Figure | None = None,
     axle: int = 1,
     title: str = "",
     xlim: tuple[float, float] | None = None,
-) -> Path:
+) -> Figure:
     """Q (top) and Y (bottom) [kN] of both wheels of ``axle`` (1 = leading) against the wheel
     position [m]; one line per run (a mapping label → dataset) or per wheel (one dataset);
-    ``xlim`` [m] restricts the drawn stretch (a panel of the turnout)."""
+    ``xlim`` [m] restricts the drawn stretch (a panel of the turnout). Draws on ``fig`` (else a
+    new figure); returns the figure."""
     if isinstance(runs, xr.Dataset):
         runs = {str(runs.attrs.get("formulation", "run")): runs}
-    figure = new_figure((8.5, 6.5))
+    figure = figure_of(fig, (8.5, 6.5))
     q_axes, y_axes = figure.subplots(2, 1, sharex=True)
     for label, ds in runs.items():
         for side, style in (("left", "--"), ("right", "-")):
@@ -45,20 +51,21 @@ def plot_wheel_rail_forces(
     q_axes.set_title(title or f"wheel–rail forces, axle {axle}")
     if xlim is not None:
         q_axes.set_xlim(*xlim)
-    return save_png(figure, path)
+    return figure
 
 
 def plot_rail_displacement(
     runs: Mapping[str, xr.Dataset],
-    path: str | Path,
     *,
+    fig: Figure | None = None,
     axle: int = 1,
     title: str = "",
     xlim: tuple[float, float] | None = None,
-) -> Path:
+) -> Figure:
     """Vertical (top) and lateral (bottom) rail displacement [mm] under both wheels of
-    ``axle`` against position, one line per run (the paper's Figs 10, 13, 14)."""
-    figure = new_figure((8.5, 6.5))
+    ``axle`` against position, one line per run (the paper's Figs 10, 13, 14), on ``fig``
+    (else a new figure); returns the figure."""
+    figure = figure_of(fig, (8.5, 6.5))
     vertical, lateral = figure.subplots(2, 1, sharex=True)
     for i, (label, ds) in enumerate(runs.items()):
         for side, style in (("left", "--"), ("right", "-")):
@@ -79,29 +86,37 @@ def plot_rail_displacement(
     vertical.set_title(title or f"rail displacement under axle {axle}")
     if xlim is not None:
         vertical.set_xlim(*xlim)
-    return save_png(figure, path)
+    return figure
 
 
 def plot_wheel_force(
-    runs: Mapping[str, xr.Dataset],
-    path: str | Path,
+    runs: Mapping[str, xr.Dataset] | xr.Dataset,
     *,
     wheel: str,
+    ax: Axes | None = None,
+    variable: str = "Q",
     title: str = "",
     xlim: tuple[float, float] | None = None,
     reference: tuple[str, xr.Dataset] | None = None,
-) -> Path:
-    """Q [kN] of one ``wheel`` against its model x [m], one line per run (label → dataset;
-    the paper's Fig 15: one per modal cut-off), and a ``reference`` run (label, dataset) in
-    thin black; ``xlim`` [m] restricts the drawn stretch; a rare spike is left off the axes and
-    named in a note."""
-    figure = new_figure((8.5, 4.5))
-    axes = figure.subplots()
+) -> Figure:
+    """Q (or Y: ``variable``) [kN] of one ``wheel`` against its model x [m], one line per run
+    (label → dataset, or one dataset; the paper's Fig 15: one per modal cut-off), and a
+    ``reference`` run (label, dataset) in thin black; ``xlim`` [m] restricts the drawn stretch;
+    a rare spike is left off the axes and named in a note. Draws on ``ax`` (else a new
+    figure); returns the figure."""
+    if isinstance(runs, xr.Dataset):
+        runs = {str(runs.attrs.get("formulation", "run")): runs}
+    if variable not in VARIABLES:
+        raise InputError("variable", variable, "'Q' (vertical) or 'Y' (lateral)")
+    figure, axes = axes_of(ax, (8.5, 4.5))
     drawn = [*runs.items(), *([reference] if reference is not None else [])]
     curves: list[Curve] = []
     for i, (label, ds) in enumerate(drawn):
+        if wheel not in ds["wheel"].values:
+            wheels = ", ".join(str(w) for w in ds["wheel"].values)
+            raise InputError("wheel", wheel, f"one of {wheels}")
         x, keep = within(ds["wheel_x"].sel(wheel=wheel).values, xlim)
-        q = 1e-3 * ds["Q"].sel(wheel=wheel).values[keep]
+        q = 1e-3 * ds[variable].sel(wheel=wheel).values[keep]
         is_reference = reference is not None and i == len(drawn) - 1
         line: dict[str, Any] = (
             {"color": "k", "lw": 0.7} if is_reference else {"color": f"C{i % 10}", "lw": 1.0}
@@ -109,11 +124,11 @@ def plot_wheel_force(
         axes.plot(x, q, "-", label=label, **line)
         curves.append((label, x, q))
     apply_robust_limits([(axes, curves)], "kN")
-    axes.set_ylabel(f"Q of {wheel.replace('_', ' ')} wheel [kN]")
+    axes.set_ylabel(f"{VARIABLES[variable]} of {wheel.replace('_', ' ')} wheel [kN]")
     axes.set_xlabel("x of the wheel from the switch toe [m]")
     axes.legend(fontsize=7, ncol=2)
     axes.grid(alpha=0.3)
-    axes.set_title(title or f"Q of {wheel}")
+    axes.set_title(title or f"{variable} of {wheel}")
     if xlim is not None:
         axes.set_xlim(*xlim)
-    return save_png(figure, path)
+    return figure

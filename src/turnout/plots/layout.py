@@ -13,19 +13,19 @@ import math
 import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.backend_bases import RendererBase
+from matplotlib.figure import Figure
 from matplotlib.layout_engine import ConstrainedLayoutEngine
 from matplotlib.transforms import Bbox
 from numpy.typing import NDArray
 
 from turnout.errors import InputError
 from turnout.fe.model import FEModel
-from turnout.plots._common import new_figure, save_png
+from turnout.plots._common import figure_of
 
 PanelSpec = str | tuple[float, float]
 TURNOUT_PANELS: tuple[str, ...] = ("switch", "crossing")
@@ -130,12 +130,13 @@ def panel_extent(model: FEModel, panel: PanelSpec) -> tuple[float, float]:
 
 def plot_layout(
     model: FEModel,
-    path: str | Path,
     *,
+    fig: Figure | None = None,
     panels: Sequence[PanelSpec] | Literal["auto"] | None = "auto",
     title: str | None = None,
-) -> Path:
-    """Top view of the rails (one colour and label each) and sleepers (grey); PNG, atomically.
+) -> Figure:
+    """Top view of the rails (one colour and label each) and sleepers (grey), on ``fig`` (else
+    a new figure, sized to the panels); returns the figure.
 
     ``panels``: ``"auto"`` draws a turnout's switch and crossing panels stacked (Figure A1) and
     any other model in one panel; None draws the whole model in one panel; otherwise a sequence
@@ -160,7 +161,7 @@ def plot_layout(
     zooms = [spec == "crossing" for spec in specs]
     ratios = [1.3 if zoom else 1.0 for zoom in zooms]
 
-    figure = new_figure((15.0, 4.9 * sum(ratios) + 1.0))
+    figure = figure_of(fig, (15.0, 4.9 * sum(ratios) + 1.0))
     grid = figure.subplots(len(specs), 1, squeeze=False, gridspec_kw={"height_ratios": ratios})
     axes_list: list[Axes] = list(grid[:, 0])
     insets: list[tuple[Axes, Axes, tuple[float, float]] | None] = []
@@ -225,7 +226,7 @@ def plot_layout(
             labels = _node_labels(model, zoom_x, long=False)
             labels += _rail_labels(rails, zoom_x, long=False)
             _place_labels(inset, labels, rails, zoom_x, renderer, [], fontsize="medium")
-    return save_png(figure, path)
+    return figure
 
 
 def _default_title(model: FEModel) -> str:

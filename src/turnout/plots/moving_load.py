@@ -2,15 +2,16 @@
 
 from __future__ import annotations
 
-from pathlib import Path
+from matplotlib.figure import Figure
 
-from turnout.plots._common import new_figure, save_png
+from turnout.plots._common import figure_of
 from turnout.track.moving_load import MovingLoadRun
 
 
-def plot_moving_load(run: MovingLoadRun, path: str | Path, *, title: str = "") -> Path:
-    """Vertical (top) and lateral (bottom) rail displacement [mm] under each wheel."""
-    figure = new_figure((8.0, 6.0))
+def plot_moving_load(run: MovingLoadRun, *, fig: Figure | None = None, title: str = "") -> Figure:
+    """Vertical (top) and lateral (bottom) rail displacement [mm] under each wheel, on ``fig``
+    (else a new figure); returns the figure."""
+    figure = figure_of(fig, (8.0, 6.0))
     vertical, lateral = figure.subplots(2, 1, sharex=True)
     n_wheels = run.displacement_m.shape[1]
     for wheel in range(n_wheels):
@@ -28,4 +29,4 @@ def plot_moving_load(run: MovingLoadRun, path: str | Path, *, title: str = "") -
     for axes in (vertical, lateral):
         axes.grid(alpha=0.3)
     vertical.set_title(title or "rail displacement under the wheels")
-    return save_png(figure, path)
+    return figure

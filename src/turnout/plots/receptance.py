@@ -3,14 +3,14 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from pathlib import Path
 
 import numpy as np
 import xarray as xr
+from matplotlib.figure import Figure
 
 from turnout.analysis.receptance import Receptance
 from turnout.errors import InputError
-from turnout.plots._common import new_figure, save_png
+from turnout.plots._common import figure_of
 from turnout.results.netcdf import receptance_from_dataset
 
 XSCALES = ("linear", "log")
@@ -18,17 +18,18 @@ XSCALES = ("linear", "log")
 
 def plot_receptance(
     data: xr.Dataset | Receptance,
-    path: str | Path,
     *,
+    fig: Figure | None = None,
     title: str | None = None,
     points: Sequence[str] | None = None,
     xscale: str = "linear",
-) -> Path:
+) -> Figure:
     """Two stacked axes, amplitude [m/N] (log) over phase [deg], against frequency [Hz].
 
     One line per point receptance (response = load) of ``points`` (labels; default all). The
     frequency axis runs linearly from 0 to the highest frequency as in the paper's Figs 5–6,
-    or logarithmically with ``xscale="log"``. Writes a PNG to ``path`` atomically.
+    or logarithmically with ``xscale="log"``. Draws on ``fig`` (else a new figure); returns
+    the figure.
     """
     if xscale not in XSCALES:
         raise InputError("xscale", xscale, "'linear' or 'log'")
@@ -40,7 +41,7 @@ def plot_receptance(
             raise InputError("points", unknown[0], "one of " + ", ".join(labels))
         labels = list(points)
     f = rec.frequency_hz
-    figure = new_figure((7.0, 6.0))
+    figure = figure_of(fig, (7.0, 6.0))
     amplitude_axes, phase_axes = figure.subplots(2, 1, sharex=True)
     phases = []
     for label in labels:
@@ -68,4 +69,4 @@ def plot_receptance(
         phase_axes.set_xlim(float(f.min()), float(f.max()))
     if title:
         amplitude_axes.set_title(title)
-    return save_png(figure, path)
+    return figure

@@ -2,23 +2,23 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import xarray as xr
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
 
 from turnout.analysis.static import TrackStiffness
-from turnout.plots._common import new_figure, save_png
+from turnout.plots._common import axes_of
 from turnout.results.netcdf import stiffness_from_dataset
 
 
 def plot_stiffness(
-    data: TrackStiffness | xr.Dataset, path: str | Path, *, title: str | None = None
-) -> Path:
-    """Point stiffness [MN/m] against position along the track [m]; PNG written atomically."""
+    data: TrackStiffness | xr.Dataset, *, ax: Axes | None = None, title: str | None = None
+) -> Figure:
+    """Point stiffness [MN/m] against position along the track [m], on ``ax`` (else a new
+    figure); returns the figure."""
     ts = stiffness_from_dataset(data) if isinstance(data, xr.Dataset) else data
-    figure = new_figure((8.0, 3.5))
-    axes = figure.subplots()
+    figure, axes = axes_of(ax, (8.0, 3.5))
     axes.plot(
         ts.position_m,
         np.asarray(ts.stiffness_N_per_m) / 1e6,
@@ -33,4 +33,4 @@ def plot_stiffness(
     if ts.rail:
         axes.legend(fontsize="small")
     axes.set_title(title or "track stiffness along the rail")
-    return save_png(figure, path)
+    return figure

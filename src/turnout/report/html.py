@@ -16,15 +16,16 @@ from typing import Any
 import xarray as xr
 
 from turnout.atomic import write_text
+from turnout.plots._common import save_png
 from turnout.plots.body_forces import plot_forces_per_body
 from turnout.plots.forces import plot_rail_displacement, plot_wheel_force
 from turnout.report.agreement import CROSSING_WHEEL, comparison_numbers
 from turnout.report.effort import EFFORT_HEADER, effort_rows, machine, total_wall_s
-from turnout.report.peaks import NOSE_TIP_X_M
+from turnout.report.peaks import CROSSING_PANEL_M, NOSE_TIP_X_M, SWITCH_PANEL_M
 from turnout.report.tables import html_table, peaks_table, rms_table, targets_table
 from turnout.results.netcdf import read_dataset
 
-PANELS = {"switch panel": (0.0, 25.0), "crossing panel": (40.0, 55.0)}
+PANELS = {"switch panel": SWITCH_PANEL_M, "crossing panel": CROSSING_PANEL_M}
 """Stretches of the turnout compared [m of model x from the switch toe] (the paper's panels)."""
 
 Figure = tuple[str, str]
@@ -75,14 +76,16 @@ def route_figures(route: str, runs: Mapping[str, xr.Dataset], out: Path) -> list
         stem = f"{route}_{name.split()[0]}"
         where = name if limits is not None else "whole run"
         figs = "8, 9" if name.startswith("switch") else "11, 12"
-        plot_forces_per_body(
-            runs, out / f"{stem}_forces.png", xlim=limits,
+        forces = plot_forces_per_body(
+            runs, xlim=limits,
             title=f"{route} route, {where}: Q and Y per rail body, leading wheelset",
         )  # fmt: skip
-        plot_rail_displacement(
-            runs, out / f"{stem}_rail_displacement.png", xlim=limits,
+        save_png(forces, out / f"{stem}_forces.png")
+        displacement = plot_rail_displacement(
+            runs, xlim=limits,
             title=f"{route} route, {where}: rail displacement under the leading wheelset",
         )  # fmt: skip
+        save_png(displacement, out / f"{stem}_rail_displacement.png")
         figures += [
             (f"{route} route, {where}: Q and Y per rail body (Figs {figs})", f"{stem}_forces.png"),
             (f"{route} route, {where}: rail displacement (Figs 10, 13, 14)",
@@ -101,11 +104,11 @@ def cutoff_figure(
     runs = {f"modal, {c:g} Hz": ds for c, ds in sorted(by_cutoff.items())}
     wheel = CROSSING_WHEEL.get(route, "axle1_right")
     limits = panel_limits(runs, PANELS["crossing panel"])
-    plot_wheel_force(
-        runs, out / f"{route}_cutoff_forces.png", wheel=wheel, xlim=limits,
-        reference=None if fe is None else ("fe", fe),
+    figure = plot_wheel_force(
+        runs, wheel=wheel, xlim=limits, reference=None if fe is None else ("fe", fe),
         title=f"{route} route: Q of {wheel} for each modal cut-off (Fig 15)",
     )  # fmt: skip
+    save_png(figure, out / f"{route}_cutoff_forces.png")
     return (
         f"{route} route: Q of {wheel} for each modal cut-off (Fig 15)",
         f"{route}_cutoff_forces.png",
@@ -120,7 +123,7 @@ def write_report(
     nose_tip_x_m: float = NOSE_TIP_X_M,
 ) -> Path:
     """Figures, ``agreement.json`` and ``report.html`` in ``out`` from the runs' summaries
-    (:func:`turnout.report.compare.run_task`); ``wall_s`` the comparison's wall time [s] where
+    (:meth:`turnout.api.study.Study.run`); ``wall_s`` the comparison's wall time [s] where
     known; ``nose_tip_x_m`` [m] where the crossing peaks are looked for."""
     out.mkdir(parents=True, exist_ok=True)
     data = {s["label"]: read_dataset(s["output"]) for s in summaries}

@@ -142,6 +142,11 @@ class Case:
         return self.speed_kmh / 3.6
 
     @property
+    def output_path(self) -> Path:
+        """The result file: ``output`` with ``{formulation}`` replaced by the formulation."""
+        return Path(self.output.replace("{formulation}", self.formulation))
+
+    @property
     def n_steps(self) -> int:
         return max(1, round(self.distance_m / (self.speed_m_per_s * self.dt_s)))
 
@@ -150,7 +155,8 @@ class Case:
         the new one's defaults)."""
         if formulation is None or formulation == self.formulation:
             return self
-        return replace(self, formulation=formulation, options=None)
+        require_choice("track.formulation", formulation, FORMULATIONS)
+        return replace(self, formulation=formulation, options=options_for(formulation))
 
     def with_options(self, **options: Any) -> Case:
         """The case with some of its formulation's options changed (checked by name and

@@ -7,7 +7,7 @@ paper's order); :func:`options_for` makes a formulation's typed options
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 from turnout.errors import InputError
@@ -81,4 +81,5 @@ def build_formulation(
     (typed, a mapping of option names, or None for the defaults); ``matrices`` the model's
     assembled matrices where they are at hand (else assembled here)."""
     typed = options_for(name, options)
-    return _CLASSES[name](model, dt, **typed.kwargs(), matrices=matrices)
+    factory: Callable[..., TrackFormulation] = _CLASSES[name]
+    return factory(model, dt, **typed.kwargs(), matrices=matrices)

@@ -1,0 +1,328 @@
+"""``turnout.Study``: the formulations side by side, each run an independent task.
+
+:meth:`Study.comparison` plans the comparison of ``turnout compare``: every (route,
+formulation) pair and, on the through route, the modal cut-off study (``modal`` at each cut-off
+over the crossing panel), each one run of :class:`~turnout.api.simulation.Simulation` written to
+its own netCDF file. :meth:`Study.run` runs them in this process one after the other
+(``executor="serial"``) or on Dask (``executor="dask"``): a local cluster on this machine's cores
+by default (one single-threaded worker process per core: the runs are CPU-bound and hold the
+GIL), or an existing cluster given by its scheduler address. The eigenmodes of each track
+model are computed once before the runs start, so the modal runs find them in the disk cache
+instead of computing them side by side. :meth:`StudyResult.report` writes the figures, the
+numbers and ``report.html`` (:mod:`turnout.report.html`).
+
+>>> import turnout                                                        # doctest: +SKIP
+>>> study = turnout.Study.comparison(route="through", cutoffs=[750, 2000])  # doctest: +SKIP
+>>> study.run(executor="dask").report("results/")                         # doctest: +SKIP
+PosixPath('results/report.html')
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+from turnout.api.result import Result
+from turnout.api.simulation import Simulation
+from turnout.errors import InputError
+from turnout.progress import ProgressArgument, reporting
+from turnout.simulation.case import Case, load_case
+from turnout.track.registry import FORMULATIONS
+
+ROUTES = ("through", "diverging")
+CUTOFFS_HZ = (100.0, 250.0, 500.0, 750.0, 1000.0, 2000.0)
+CASES = Path("cases")
+CUTOFF_START_M = 40.0
+CUTOFF_DISTANCE_M = 10.0
+"""The cut-off study's stretch (leading axle from 40 m to 50 m): the crossing panel, where
+Fig 15 compares Q, after 6 m of run-in from the static start on the closure rails before the
+throat (46.05 m)."""
+QUICK_OPTIONS: Mapping[str, Mapping[str, Any]] = {"modal-complex": {"coupling_hz": 500.0}}
+"""Options of the quick comparison's runs (the complex modes of the short plain line coupled
+below 500 Hz only: its set-up would take longer than the run)."""
+COST_CPU_S_PER_S = {"cosim": 170.0, "fe": 105.0, "modal-complex": 80.0, "modal": 62.0,
+                    "corunning": 30.0}  # fmt: skip
+"""Rough coupled costs on the turnout (README): the longest runs are submitted first."""
+EXECUTORS = ("dask", "serial")
+SCHEDULER_TIMEOUT_S = 10.0
+
+
+@dataclass(frozen=True)
+class Task:
+    """One run: a label, its case and where its result goes."""
+
+    label: str
+    route: str
+    formulation: str
+    cutoff_hz: float | None
+    case: Case
+    output: Path
+
+
+def route_case(route: str, quick: bool, cases_dir: str | Path = CASES) -> Case:
+    """The case of ``route``: ``cases/<route>-*.toml``, or a short plain-line run (``quick``)."""
+    if route not in ROUTES:
+        raise InputError("route", route, "through, diverging or both")
+    if quick:
+        return Case(
+            model_set={"length": 40.0}, start_m=27.0, distance_m=0.3, every=5,
+            source=f"quick ({route})",
+        )  # fmt: skip
+    files = sorted(Path(cases_dir).glob(f"{route}-*.toml"))
+    if not files:
+        raise InputError("route", route, f"a case file {cases_dir}/{route}-*.toml")
+    return load_case(files[0])
+
+
+def plan(
+    routes: Sequence[str],
+    formulations: Sequence[str],
+    cutoffs_hz: Sequence[float],
+    out: str | Path,
+    *,
+    quick: bool = False,
+    cases_dir: str | Path = CASES,
+) -> list[Task]:
+    """The runs of a comparison: every formulation on every route, and the modal cut-off
+    study (``modal`` at each cut-off) on the through route."""
+    out = Path(out)
+    for name in formulations:
+        if name not in FORMULATIONS:
+            raise InputError("formulations", name, "names among " + ", ".join(FORMULATIONS))
+    cuts = []
+    for cutoff in cutoffs_hz:
+        try:
+            cuts.append(float(cutoff))
+        except (TypeError, ValueError):
+            raise InputError("cutoffs", cutoff, "frequencies in Hz") from None
+    tasks = []
+    for route in routes:
+        base = route_case(route, quick, cases_dir)
+        for name in formulations:
+            options = QUICK_OPTIONS.get(name, {}) if quick else {}
+            case = base.with_formulation(name).with_options(**options)
+            label = f"{route}-{name}"
+            tasks.append(Task(label, route, name, None, case, out / f"{label}.nc"))
+        if route == "through":
+            stretch = base if quick else replace(base, start_m=CUTOFF_START_M,
+                                                 distance_m=CUTOFF_DISTANCE_M)  # fmt: skip
+            for cutoff in cuts:
+                case = stretch.with_formulation("modal").with_options(modal_cutoff_hz=cutoff)
+                label = f"{route}-modal-cutoff-{cutoff:g}Hz"
+                tasks.append(Task(label, route, "modal", cutoff, case, out / f"{label}.nc"))
+    return tasks
+
+
+def run_task(task: Task) -> dict[str, Any]:
+    """Run one task (on a Dask worker or here) and write its netCDF; returns its summary
+    (``wall_s``: wall time of the time stepping [s], like ``cpu_s`` without the build)."""
+    with Simulation(task.case) as sim:
+        result = sim.run(attrs={"label": task.label, "route": task.route})
+        n_dofs = sim.model.dofs.n_dofs
+    result.save(task.output)
+    attrs = result.dataset.attrs
+    return {
+        "label": task.label,
+        "route": task.route,
+        "formulation": task.formulation,
+        "cutoff_hz": task.cutoff_hz,
+        "output": str(task.output),
+        "complete": result.complete,
+        "cpu_s": float(attrs["cpu_s"]),
+        "cpu_s_per_simulated_s": result.cpu_s_per_simulated_s,
+        "n_track_dofs": n_dofs,
+        "wall_s": float(attrs["wall_s"]),
+    }
+
+
+def prepare_modes(tasks: Sequence[Task]) -> None:
+    """Compute (or find cached) the eigenmodes every task needs, once per track model."""
+    from turnout.analysis.modal import cached_eigenmodes_below
+    from turnout.fe.assembly import assemble
+    from turnout.model import load_model
+
+    needs: dict[str, tuple[Case, float]] = {}
+    for task in tasks:
+        cutoff = task.case.options.modes_below_hz
+        if cutoff is not None:
+            key = repr((task.case.model, sorted(task.case.model_set.items())))
+            case, highest = needs.get(key, (task.case, 0.0))
+            needs[key] = (case, max(highest, cutoff))
+    for case, cutoff in needs.values():
+        matrices = assemble(load_model(case.model, case.model_set))
+        cached_eigenmodes_below(matrices.K, matrices.M, cutoff)
+
+
+def _expected_cost(task: Task) -> float:
+    """Expected CPU seconds of ``task``: simulated time × a rough cost per simulated second."""
+    simulated = task.case.distance_m / task.case.speed_m_per_s
+    return simulated * COST_CPU_S_PER_S.get(task.formulation, 100.0)
+
+
+def _connect(client_type: Any, address: str | None) -> Any:
+    """A client of the scheduler at ``address``; an unreachable one is an input error (no
+    silent fallback to a local cluster: a user who names a cluster means to use it)."""
+    try:
+        return client_type(address, timeout=f"{SCHEDULER_TIMEOUT_S:g}s")
+    except (OSError, TimeoutError, ValueError) as error:
+        raise InputError(
+            "scheduler",
+            address,
+            f"the address of a running Dask scheduler, e.g. tcp://host:8786 (could not "
+            f"connect within {SCHEDULER_TIMEOUT_S:g} s: {type(error).__name__})",
+        ) from None
+
+
+def _run_serial(tasks: Sequence[Task], progress: Any) -> list[dict[str, Any]]:
+    out = []
+    for i, task in enumerate(tasks):
+        out.append(run_task(task))
+        if progress is not None:
+            progress(i + 1, len(tasks))
+    return out
+
+
+def _run_dask(
+    tasks: Sequence[Task], scheduler: str | None, workers: int | None, progress: Any
+) -> list[dict[str, Any]]:
+    import dask
+    from dask.distributed import Client, LocalCluster, as_completed
+
+    # the co-simulation starts its own track process: workers must be allowed children
+    with dask.config.set({"distributed.worker.daemon": False}):
+        cluster = None
+        if scheduler is None:
+            n = workers or min(len(tasks), os.cpu_count() or 1)
+            cluster = LocalCluster(
+                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0"
+            )
+        client = _connect(Client, scheduler) if cluster is None else Client(cluster)
+        try:
+            # longest first, so that the last task to finish is a short one (Dask takes them
+            # in submission order; `priority` makes it so on a busy remote cluster too)
+            order = sorted(range(len(tasks)), key=lambda i: _expected_cost(tasks[i]), reverse=True)
+            futures = {
+                client.submit(run_task, tasks[i], pure=False, priority=-rank): i
+                for rank, i in enumerate(order)
+            }
+            results: list[dict[str, Any] | None] = [None] * len(tasks)
+            for done, future in enumerate(as_completed(futures), start=1):
+                results[futures[future]] = future.result()
+                if progress is not None:
+                    progress(done, len(tasks))
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    return [r for r in results if r is not None]
+
+
+class Study:
+    """A set of independent runs (:class:`Task`), planned by :meth:`comparison`."""
+
+    def __init__(self, tasks: Sequence[Task], out: str | Path = "results") -> None:
+        if not tasks:
+            raise InputError("tasks", list(tasks), "at least one run")
+        self.tasks: tuple[Task, ...] = tuple(tasks)
+        self.out = Path(out)
+
+    def __repr__(self) -> str:
+        return f"<turnout.Study of {len(self.tasks)} runs into {self.out}>"
+
+    @classmethod
+    def comparison(
+        cls,
+        route: str = "through",
+        formulations: Sequence[str] = FORMULATIONS,
+        cutoffs: Sequence[float] = CUTOFFS_HZ,
+        *,
+        quick: bool = False,
+        out: str | Path = "results",
+        cases_dir: str | Path = CASES,
+    ) -> Study:
+        """The formulations side by side on ``route`` (``through``, ``diverging`` or
+        ``both``: ``cases_dir/<route>-*.toml``), with the modal cut-off study at ``cutoffs``
+        [Hz] on the through route; ``quick``: a short plain-line version (seconds). Each run
+        goes to ``out/<route>-<formulation>.nc``."""
+        if route not in (*ROUTES, "both"):
+            raise InputError("route", route, "through, diverging or both")
+        routes = list(ROUTES) if route == "both" else [route]
+        if isinstance(formulations, str):
+            formulations = [f.strip() for f in formulations.split(",") if f.strip()]
+        return cls(plan(routes, formulations, cutoffs, out, quick=quick, cases_dir=cases_dir), out)
+
+    def run(
+        self,
+        executor: str = "dask",
+        scheduler: str | None = None,
+        workers: int | None = None,
+        progress: ProgressArgument = None,
+    ) -> StudyResult:
+        """Run every task: on Dask (``executor="dask"``: a local cluster of ``workers``
+        processes, default one per core, or the running cluster at ``scheduler``; one that
+        does not answer within 10 s is an :class:`InputError`), or here one after the other
+        (``"serial"``). The eigenmodes the modal runs need are computed first, once per
+        model. ``progress`` counts the finished runs (:mod:`turnout.progress`)."""
+        if executor not in EXECUTORS:
+            raise InputError("executor", executor, "one of " + ", ".join(map(repr, EXECUTORS)))
+        if workers is not None and (isinstance(workers, bool) or workers < 1):
+            raise InputError("workers", workers, "a number of worker processes >= 1")
+        if executor == "serial" and (scheduler is not None or workers is not None):
+            raise InputError("executor", executor, "'dask' with a scheduler or workers")
+        started = time.perf_counter()
+        prepare_modes(self.tasks)
+        with reporting(progress, "runs") as report:
+            if executor == "serial":
+                summaries = _run_serial(self.tasks, report)
+            else:
+                summaries = _run_dask(self.tasks, scheduler, workers, report)
+        return StudyResult(summaries, time.perf_counter() - started, self.out)
+
+
+class StudyResult:
+    """The runs of a :class:`Study`: their ``summaries`` (label, route, formulation,
+    cut-off, output file, CPU and wall times), the study's wall time ``wall_s`` [s] (modes,
+    cluster start-up and runs) and the folder ``out`` of its files."""
+
+    def __init__(
+        self, summaries: Sequence[Mapping[str, Any]], wall_s: float, out: str | Path
+    ) -> None:
+        self.summaries = [dict(s) for s in summaries]
+        self.wall_s = float(wall_s)
+        self.out = Path(out)
+
+    def __repr__(self) -> str:
+        return f"<turnout.StudyResult of {len(self.summaries)} runs, {self.wall_s:.0f} s>"
+
+    @property
+    def labels(self) -> list[str]:
+        """The runs' labels (``through-fe``, ``through-modal-cutoff-750Hz``, …)."""
+        return [s["label"] for s in self.summaries]
+
+    def result(self, label: str) -> Result:
+        """The :class:`Result` of the run ``label`` (read from its file)."""
+        for summary in self.summaries:
+            if summary["label"] == label:
+                return Result.load(summary["output"])
+        raise InputError("label", label, "one of " + ", ".join(self.labels))
+
+    def report(self, out_dir: str | Path | None = None) -> Path:
+        """Figures, ``agreement.json`` and ``report.html`` in ``out_dir`` (default: the
+        study's folder); returns the report's path."""
+        from turnout.report.html import write_report
+
+        return write_report(self.summaries, Path(out_dir or self.out), wall_s=self.wall_s)
+
+    def agreement(self, out_dir: str | Path | None = None) -> dict[str, Any]:
+        """The numbers of the report (``agreement.json``; :mod:`turnout.report.agreement`),
+        read from ``out_dir`` after :meth:`report`."""
+        import json
+
+        path = Path(out_dir or self.out) / "agreement.json"
+        if not path.is_file():
+            raise InputError("agreement", str(path), "a report written first (report())")
+        return dict(json.loads(path.read_text(encoding="utf-8")))

@@ -1,0 +1,111 @@
+"""``turnout.Study``: the comparison's plan, its runs here or as Dask tasks (one netCDF each),
+the report and its numbers."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+import turnout
+from turnout.api.study import plan
+from turnout.errors import InputError
+from turnout.report.agreement import agreement_rows
+from turnout.track.options import ModalComplexOptions, ModalOptions
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def test_plan_covers_formulations_and_the_cutoff_study(tmp_path):
+    tasks = plan(["through"], ["fe", "modal"], [500.0, 2000.0], tmp_path, quick=True)
+    assert [t.label for t in tasks] == [
+        "through-fe", "through-modal", "through-modal-cutoff-500Hz", "through-modal-cutoff-2000Hz",
+    ]  # fmt: skip
+    assert tasks[2].case.options == ModalOptions(modal_cutoff_hz=500.0)
+    assert tasks[2].output == tmp_path / "through-modal-cutoff-500Hz.nc"
+    with pytest.raises(InputError, match=r"formulations.*abaqus"):
+        plan(["through"], ["abaqus"], [], tmp_path, quick=True)
+    # the diverging route: its case file, no cut-off study
+    (diverging,) = plan(["diverging"], ["fe"], [500.0], tmp_path, cases_dir=REPO / "cases")
+    assert diverging.label == "diverging-fe" and diverging.case.route == "diverging"
+    quick = turnout.Study.comparison(formulations=["modal-complex"], cutoffs=[], quick=True)
+    assert quick.tasks[0].case.options == ModalComplexOptions(coupling_hz=500.0)
+    assert quick.out == Path("results")
+
+
+def test_the_cutoff_study_runs_over_the_crossing_panel(tmp_path):
+    study = turnout.Study.comparison(
+        "through", ["fe"], [750.0], out=tmp_path, cases_dir=REPO / "cases"
+    )
+    cut = [t for t in study.tasks if t.cutoff_hz is not None]
+    assert [t.case.start_m for t in cut] == [40.0]
+    assert cut[0].case.start_m + cut[0].case.distance_m >= 50.0  # past the crossing
+    assert study.tasks[0].case.start_m == -25.0 and study.tasks[0].case.route == "through"
+    both = turnout.Study.comparison("both", ["fe"], [750.0], cases_dir=REPO / "cases")
+    assert [t.label for t in both.tasks] == [
+        "through-fe", "through-modal-cutoff-750Hz", "diverging-fe",
+    ]  # fmt: skip
+    with pytest.raises(InputError, match="route"):
+        turnout.Study.comparison("left")
+
+
+def test_serial_quick_comparison_and_its_report(tmp_path):
+    study = turnout.Study.comparison(
+        formulations=["fe", "corunning"], cutoffs=[], quick=True, out=tmp_path
+    )
+    done = study.run(executor="serial")
+    assert done.labels == ["through-fe", "through-corunning"]
+    for s in done.summaries:
+        result = done.result(s["label"])
+        assert result.complete and result.dataset.attrs["label"] == s["label"]
+        assert s["cpu_s_per_simulated_s"] > 0 and s["wall_s"] > 0
+    assert done.wall_s >= sum(s["wall_s"] for s in done.summaries)
+    report = done.report()
+    assert report == tmp_path / "report.html"
+    text = report.read_text()
+    assert "Computational effort" in text and "through-corunning" in text
+    for image in Path(tmp_path).glob("*.png"):
+        assert image.name in text
+    numbers = done.agreement()
+    assert numbers == json.loads((tmp_path / "agreement.json").read_text())
+    # the quick run is plain line outside the panels: no peaks at the crossing, no targets
+    assert numbers["through"]["corunning"]["crossing"]["P1_N"] is None
+    assert {c["passed"] for c in numbers["targets"]} == {None}
+    assert "through corunning" in dict(agreement_rows(numbers))
+    # the same run again gives the same forces
+    (again,) = (
+        turnout.Study.comparison(
+            formulations=["corunning"], cutoffs=[], quick=True, out=tmp_path / "again"
+        )
+        .run("serial")
+        .summaries
+    )
+    first = done.result("through-corunning").dataset["Q"].values
+    assert (turnout.Result.load(again["output"]).dataset["Q"].values == first).all()
+
+
+def test_quick_comparison_on_a_local_dask_cluster(tmp_path):
+    study = turnout.Study.comparison(
+        formulations=["fe", "corunning"], cutoffs=[], quick=True, out=tmp_path
+    )
+    calls = []
+    done = study.run(executor="dask", workers=2, progress=lambda d, t: calls.append((d, t)))
+    assert done.labels == ["through-fe", "through-corunning"]  # the plan's order
+    assert calls[-1] == (2, 2)
+    for s in done.summaries:
+        assert turnout.Result.load(s["output"]).complete
+    assert done.report(tmp_path / "report").name == "report.html"
+
+
+def test_bad_executors_and_an_unreachable_scheduler(tmp_path):
+    study = turnout.Study.comparison(
+        formulations=["corunning"], cutoffs=[], quick=True, out=tmp_path
+    )
+    with pytest.raises(InputError, match="executor"):
+        study.run(executor="threads")
+    with pytest.raises(InputError, match="workers"):
+        study.run(workers=0)
+    with pytest.raises(InputError, match=r"scheduler.*running Dask scheduler"):
+        study.run(scheduler="tcp://127.0.0.1:9")  # the discard port: nothing listens
+    assert not list(tmp_path.iterdir())  # nothing ran
