@@ -18,7 +18,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from turnout.report.compare import plan, prepare_modes, run_tasks
+from turnout.api.study import Study, plan, prepare_modes
 
 
 def main() -> None:
@@ -32,9 +32,12 @@ def main() -> None:
         tasks = [t for t in plan(["through"], [], cutoffs, out) if t.cutoff_hz is not None]
         prepare_modes(tasks)
         figures = {}
-        for label, workers in (("in sequence", 0), (f"Dask, {args.workers} workers", args.workers)):
+        study = Study(tasks, out)
+        dask_way = (f"Dask, {args.workers} workers", "dask", args.workers)
+        ways = (("in sequence", "serial", None), dask_way)
+        for label, executor, workers in ways:
             start = time.perf_counter()
-            summaries = run_tasks(tasks, workers=workers)
+            summaries = study.run(executor, workers=workers).summaries
             wall = time.perf_counter() - start
             cpu = sum(s["cpu_s"] for s in summaries)
             figures[label] = wall

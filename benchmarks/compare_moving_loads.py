@@ -116,9 +116,7 @@ def simulate(args: argparse.Namespace, model, route: Route, steps: int, run_in_s
         )  # fmt: skip
         print(f"{name}: {run.cpu_s:.1f} CPU s of stepping", flush=True)
         runs[name] = after_run_in(run, run_in_steps)
-        close = getattr(track, "close", None)
-        if callable(close):
-            close()
+        track.close()
     return {"runs": runs, "setup_s": setup_s}
 
 

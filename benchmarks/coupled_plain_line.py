@@ -18,12 +18,11 @@ from pathlib import Path
 
 import numpy as np
 
+from turnout.api.simulation import Simulation
 from turnout.atomic import write_text
 from turnout.plots import save_png
 from turnout.plots.forces import plot_wheel_rail_forces
-from turnout.results.simulation import simulation_dataset
 from turnout.simulation.case import load_case
-from turnout.simulation.run import Runner, build_simulation
 from turnout.track.registry import FORMULATIONS
 
 
@@ -36,11 +35,8 @@ def main() -> None:
     runs, figures = {}, {}
     for name in FORMULATIONS:
         options = {"coupling_hz": 500.0} if name == "modal-complex" else {}
-        case = replace(base, formulation=name, options=options)
-        sim = build_simulation(case)
-        record = Runner(sim).run()
-        getattr(sim.track, "close", lambda: None)()
-        runs[name] = simulation_dataset(record, case, sim.vehicle.axle_offsets)
+        with Simulation(base, name, **options) as sim:
+            runs[name] = sim.run().dataset
     fe = runs["fe"]
     static = float(fe["Q"].isel(time=0).mean())
     lead = ["axle1_left", "axle1_right"]

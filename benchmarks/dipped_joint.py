@@ -13,10 +13,8 @@ from __future__ import annotations
 import argparse
 from dataclasses import replace
 
-import numpy as np
-
+from turnout.api.simulation import Simulation
 from turnout.simulation.case import Case, Irregularity
-from turnout.simulation.run import Runner, build_simulation
 
 RUNS = (
     (160.0, 2e-5, 4),
@@ -40,9 +38,10 @@ def main() -> None:
     for speed, dt, per_span in RUNS:
         mesh = {"length": 45.0, "rail_elements_per_span": per_span}
         case = replace(base, speed_kmh=speed, dt_s=dt, model_set=mesh)
-        record = Runner(build_simulation(case)).run()
-        Q = np.asarray(record.Q)[:, 1]
-        x = np.asarray(record.x_front_m)
+        with Simulation(case) as sim:
+            ds = sim.run().dataset
+        Q = ds["Q"].sel(wheel="axle1_right").values
+        x = ds["x_front"].values
         p1 = Q[(x > 27.0) & (x < 27.02)].max()
         p2 = Q[(x > 27.02) & (x < 27.6)].max()
         print(

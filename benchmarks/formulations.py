@@ -76,9 +76,7 @@ def main() -> None:
             f"{name:<12} set-up {setup:7.1f} s   {cpu / simulated:8.1f} CPU s/s   "
             f"{wall / simulated:8.1f} wall s/s (per step {1e3 * wall / args.steps:.2f} ms)"
         )
-        close = getattr(track, "close", None)
-        if close is not None:
-            close()
+        track.close()
 
 
 if __name__ == "__main__":

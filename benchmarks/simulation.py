@@ -16,10 +16,10 @@ from __future__ import annotations
 
 import argparse
 import time
-from dataclasses import replace
 
 import numpy as np
 
+from turnout.api.simulation import Simulation
 from turnout.simulation.case import Case
 from turnout.simulation.run import Runner, build_simulation
 
@@ -55,18 +55,15 @@ def main() -> None:
     print(f"turnout with 47 m extension, 160 km/h, dt = {DT:g} s, {args.distance_m:g} m")
     for name in args.formulations.split(","):
         options = {"coupling_hz": 500.0} if name == "modal-complex" else {}
-        run_case = replace(case, formulation=name, options=options)
         t0 = time.perf_counter()
-        sim = build_simulation(run_case)
-        setup = time.perf_counter() - t0
-        runner = Runner(sim)
-        record = runner.run()
-        simulated = record.steps_done * DT
+        with Simulation(case, name, **options) as sim:
+            setup = time.perf_counter() - t0
+            result = sim.run()
+        steps = int(result.dataset.attrs["steps"])
         print(
-            f"{name:<14} set-up {setup:6.1f} s   coupled {record.cpu_s / simulated:7.1f} CPU s/s"
-            f"   ({sim.model.dofs.n_dofs} track dofs, {record.steps_done} steps)"
+            f"{name:<14} set-up {setup:6.1f} s   coupled {result.cpu_s_per_simulated_s:7.1f}"
+            f" CPU s/s   ({sim.model.dofs.n_dofs} track dofs, {steps} steps)"
         )
-        getattr(sim.track, "close", lambda: None)()
     us = vehicle_and_contact()
     print(
         f"vehicle + contact (plain line, one body per wheel) {us:5.1f} µs per step"
