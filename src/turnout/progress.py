@@ -11,6 +11,7 @@ called as the work advances. :func:`reporting` turns what a caller passed into s
   ``interval_s`` seconds in between.
 
 >>> import io
+>>> from turnout.progress import reporting
 >>> log = io.StringIO()
 >>> with reporting(True, "demo", stream=log) as progress:
 ...     for done in range(1, 11):

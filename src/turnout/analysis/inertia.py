@@ -327,6 +327,11 @@ def count_eigenvalues_below(K: Any, M: Any, frequency_hz: float, *, backend: str
     (scipy.sparse or dense), M positive definite, K positive (semi-)definite. An eigenfrequency
     within a relative ~10⁻⁶ of ``frequency_hz`` may fall either way when the factorisation at
     exactly f is ill-conditioned.
+
+    >>> import turnout
+    >>> system = turnout.assemble(turnout.load_model("plain-line", {"length": 12.0}))
+    >>> turnout.count_eigenvalues_below(system.K, system.M, 300.0) > 0
+    True
     """
     Kc, Mc = check_pencil(K, M)
     try:

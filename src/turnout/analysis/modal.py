@@ -493,6 +493,14 @@ def eigenmodes_below(
         InputError (a ValueError): bad arguments, or K not positive semi-definite.
         IncompleteSpectrumError: the count of modes found differs from the inertia count
             count_eigenvalues_below(K, M, fmax_hz) after the retries.
+
+    >>> import turnout
+    >>> system = turnout.assemble(turnout.load_model("plain-line", {"length": 12.0}))
+    >>> modes = turnout.eigenmodes_below(system.K, system.M, 300.0)
+    >>> modes.n_modes == turnout.count_eigenvalues_below(system.K, system.M, 300.0)
+    True
+    >>> bool(modes.frequencies_hz.max() < 300.0)
+    True
     """
     Kc, Mc = check_pencil(K, M)
     fmax = require_positive("fmax_hz", fmax_hz)

@@ -7,9 +7,8 @@ node (by id or by name: the paper's reference nodes ``switch`` and ``crossing``)
 the standard analyses use (the model's named nodes, else above a sleeper and at mid-span at
 mid-length).
 
->>> from turnout.model import load_model                        # doctest: +SKIP
->>> point = node_point(load_model("turnout"), "crossing", "z")  # doctest: +SKIP
->>> point.label                                                 # doctest: +SKIP
+>>> import turnout
+>>> turnout.node_point(turnout.load_model("turnout"), "crossing", "z").label
 'crossing_rail:47.1:z'
 """
 
@@ -81,7 +80,12 @@ def rail_point(model: FEModel, text: str, direction: str, parameter: str = "at")
 def node_point(
     model: FEModel, node: str | int, direction: str, parameter: str = "node"
 ) -> RailPoint:
-    """The rail point at node ``node`` (id or name); the node must belong to a rail body."""
+    """The rail point at node ``node`` (id or name); the node must belong to a rail body.
+
+    >>> import turnout
+    >>> turnout.node_point(turnout.load_model("turnout"), 21000013, "z")   # the "switch" node
+    RailPoint(rail='straight_stock_rail', x_m=7.5, direction='z')
+    """
     row = model.node_row(str(node))
     for body in model.bodies.values():
         if body.kind == "rail" and np.any(body.nodes == row):
@@ -186,11 +190,13 @@ def receptance_at(
     direct FE solve (:func:`turnout.analysis.receptance.receptance`); ``matrices`` the
     assembled model where at hand; ``progress(done, total)`` per frequency.
 
-    >>> import turnout                                                   # doctest: +SKIP
-    >>> model = turnout.load_model("plain-line", {"length": 30.0})      # doctest: +SKIP
-    >>> f = turnout.frequency_grid(10, 2000, 50)                         # doctest: +SKIP
-    >>> rec = turnout.receptance_at(model, "left_rail:15.3", f)          # doctest: +SKIP
-    >>> abs(rec.point(0)).max()                                          # doctest: +SKIP
+    >>> import turnout
+    >>> model = turnout.load_model("plain-line", {"length": 30.0})
+    >>> rec = turnout.receptance_at(model, "left_rail:15.3", turnout.frequency_grid(10, 2000, 50))
+    >>> rec.load_labels
+    ('left_rail:15.3:z',)
+    >>> bool(1e-9 < abs(rec.point(0)[0]) < 1e-7)   # m/N at 10 Hz: a static 10–1000 MN/m
+    True
     """
     many = isinstance(points, Sequence) and not isinstance(points, str)
     specs: Sequence[PointSpec] = points if many else [points]  # type: ignore[assignment,list-item]

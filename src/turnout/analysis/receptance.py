@@ -48,7 +48,12 @@ class Receptance:
 
 
 def frequency_grid(fmin_hz: float, fmax_hz: float, n: int, *, spacing: str = "log") -> NDArray:
-    """``n`` frequencies from ``fmin_hz`` to ``fmax_hz`` [Hz], logarithmic or linear."""
+    """``n`` frequencies from ``fmin_hz`` to ``fmax_hz`` [Hz], logarithmic or linear.
+
+    >>> import turnout
+    >>> turnout.frequency_grid(10, 1000, 3)
+    array([  10.,  100., 1000.])
+    """
     require_positive("fmin", fmin_hz)
     require_positive("fmax", fmax_hz)
     require_positive_int("n", n)
@@ -73,6 +78,15 @@ def receptance(
 
     One factorisation per frequency and one solve with all load vectors at once; the
     response is read with the same Hermite weights that spread the load (reciprocal).
+
+    >>> import turnout
+    >>> model = turnout.load_model("plain-line", {"length": 30.0})
+    >>> at = [turnout.point_map(model, "left_rail", x, "z") for x in (15.0, 15.3)]
+    >>> h = turnout.receptance(turnout.assemble(model), at, turnout.frequency_grid(10, 2000, 50))
+    >>> h.values.shape                           # frequencies × responses × loads, m/N
+    (50, 2, 2)
+    >>> bool(abs(h.values[0, 0, 1] - h.values[0, 1, 0]) < 1e-12 * abs(h.values[0, 0, 0]))
+    True
     """
     frequency_hz = np.atleast_1d(np.asarray(frequency_hz, dtype=float))
     if np.any(frequency_hz <= 0) or not np.all(np.isfinite(frequency_hz)):

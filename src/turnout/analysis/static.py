@@ -98,7 +98,15 @@ def stiffness_along(
     *,
     direction: str = "z",
 ) -> TrackStiffness:
-    """Point stiffness (load / own deflection) of ``rail`` at each position, one factorisation."""
+    """Point stiffness (load / own deflection) of ``rail`` at each position, one factorisation;
+    by default above every rail pad and at every mid-span.
+
+    >>> import turnout
+    >>> model = turnout.load_model("plain-line", {"length": 30.0})
+    >>> k = turnout.stiffness_along(model, turnout.assemble(model), "left_rail")
+    >>> bool(30e6 < k.stiffness_N_per_m.mean() < 150e6)   # N/m
+    True
+    """
     x = support_and_midspan_positions(model, rail) if positions_m is None else positions_m
     x = np.atleast_1d(np.asarray(x, dtype=float))
     H = point_map(model, rail, x, direction).matrix(matrices.n_dofs)

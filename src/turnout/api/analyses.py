@@ -4,10 +4,11 @@ the receptance of every formulation against the FE model's (``turnout compare-re
 Both write netCDF, PNG and JSON files into a folder and return a summary (plain data, the
 files written under ``files``).
 
->>> import turnout                                                         # doctest: +SKIP
->>> summary = turnout.analyse("plain-line", overrides={"length": 30.0}, out="results",
-...                           mode_count_only=True)                        # doctest: +SKIP
->>> summary["modes"]["n_modes"]                                             # doctest: +SKIP
+>>> import tempfile, turnout
+>>> summary = turnout.analyse("plain-line", overrides={"length": 12.0}, out=tempfile.mkdtemp(),
+...                           n=20, mode_count_only=True)
+>>> summary["model"], summary["stiffness"]["rail"]
+('plain-line', 'left_rail')
 """
 
 from __future__ import annotations
@@ -27,8 +28,8 @@ from turnout.analysis.points import (
     default_rail,
     mid_length_positions,
     model_info,
-    node_point,
     reference_points,
+    resolve_point,
 )
 from turnout.analysis.receptance import Receptance, frequency_grid, receptance
 from turnout.analysis.static import stiffness_along
@@ -162,9 +163,13 @@ def analyse(
     Returns the summary, also written to ``out/summary.json``; its ``files`` are the other
     files written.
 
-    >>> import turnout                                                       # doctest: +SKIP
-    >>> s = turnout.analyse(overrides={"length": 30.0}, mode_count_only=True)  # doctest: +SKIP
-    >>> s["stiffness"]["mean_N_per_m"], s["modes"]["n_modes"]                 # doctest: +SKIP
+    >>> import tempfile, turnout
+    >>> out = tempfile.mkdtemp()
+    >>> s = turnout.analyse(overrides={"length": 12.0}, out=out, n=20, mode_count_only=True)
+    >>> s["receptance"]["vertical"]["mid_span"]["x_m"], s["modes"]["n_modes"] > 0
+    (6.0, True)
+    >>> sorted(p.rsplit("/", 1)[-1] for p in s["files"])[:2]
+    ['receptance_lateral.nc', 'receptance_lateral.png']
     """
     frequencies = frequency_grid(fmin_hz, fmax_hz, n)
     loaded = Loaded.of(model, overrides)
@@ -251,12 +256,21 @@ def compare_receptance(
     n: int = 300,
     out: str | Path = "results",
 ) -> dict[str, Any]:
-    """Each formulation's own receptance at rail ``nodes`` (default: the model's named
-    reference nodes) against the FE model's: one figure per node (the paper's Figures 5-6), the
-    RMS amplitude difference of each to ``fe`` [dB], the modal cut-off study at the last node
-    (Figure 16, at ``cutoffs`` [Hz]) and the modal damping law (Figure 4), written into ``out``.
+    """Each formulation's own receptance at rail ``nodes`` (node names or ids, or ``RAIL:X``
+    points; default: the model's named reference nodes) against the FE model's: one figure per
+    node (the paper's Figures 5-6), the RMS amplitude difference of each to ``fe`` [dB], the
+    modal cut-off study at the last node (Figure 16, at ``cutoffs`` [Hz]) and the modal damping
+    law (Figure 4), written into ``out``.
     Returns the summary (``rms_amplitude_difference_to_fe_dB``: node → formulation → dB; the
-    ``files``)."""
+    ``files``).
+
+    >>> import tempfile, turnout
+    >>> s = turnout.compare_receptance("plain-line", overrides={"length": 12.0},
+    ...     nodes=["left_rail:6"], formulations=["fe", "corunning"], cutoffs=[500.0],
+    ...     fmax_hz=500.0, n=20, out=tempfile.mkdtemp())
+    >>> bool(s["rms_amplitude_difference_to_fe_dB"]["left_rail:6"]["fe"] == 0.0)
+    True
+    """
     names = list(frequency_formulations() if formulations is None else formulations)
     frequencies = frequency_grid(fmin_hz, fmax_hz, n)
     loaded = Loaded.of(model, overrides)
@@ -275,7 +289,7 @@ def compare_receptance(
         return rec.point()
 
     for node in chosen:
-        point = node_point(loaded.model, node, direction)
+        point = resolve_point(loaded.model, node, direction)
         curves = {name: curve(point, name) for name in names}
         if "fe" in curves:
             errors[node] = {f: rms_db_difference(c, curves["fe"]) for f, c in curves.items()}
@@ -284,7 +298,7 @@ def compare_receptance(
             title=f"{label} receptance at {node} ({point.label})",
         )
         files.append(save_png(figure, folder / f"{_safe(f'compare_receptance_{node}')}.png"))
-    last = node_point(loaded.model, chosen[-1], direction)
+    last = resolve_point(loaded.model, chosen[-1], direction)
     cuts = [float(c) for c in cutoffs]
     study = {f"{c:g} Hz": curve(last, "modal", {"modal_cutoff_hz": c}) for c in cuts}
     figure = plot_receptance(

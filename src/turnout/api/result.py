@@ -4,9 +4,9 @@ A result wraps the run's :class:`xarray.Dataset` (:mod:`turnout.results.simulati
 its variables: Q and Y per wheel, per rail body on a turnout, contact, rail and vehicle
 motion, the case and the cost in the attributes) and says what a user asks of it most.
 
->>> import turnout                                            # doctest: +SKIP
->>> result = turnout.Result.load("results/through-160-modal.nc")  # doctest: +SKIP
->>> result.peaks("crossing")["axle1_right"].P1_N              # doctest: +SKIP
+>>> import turnout                                                # doctest: +SKIP
+>>> result = turnout.Result.load("results/through-modal.nc")      # doctest: +SKIP
+>>> result.peaks("crossing")["axle1_right"].P1_N                  # doctest: +SKIP
 218900.0
 """
 
@@ -36,6 +36,18 @@ class Result:
     Args:
         dataset: a coupled run's dataset (``Simulation.run`` makes it, ``turnout run`` and
             :meth:`save` write it).
+
+    >>> import tempfile, turnout
+    >>> with turnout.Simulation("cases/plain-line-160.toml", distance_m=0.2) as sim:
+    ...     result = sim.run()
+    >>> bool(50e3 < result.max_Q()["axle1_right"] < 60e3)     # N
+    True
+    >>> result.peaks("crossing")["axle1_right"].P1_N is None  # a plain line has no crossing
+    True
+    >>> again = turnout.Result.load(result.save(tempfile.mkdtemp() + "/run.nc"))
+    >>> again.complete, again.wheels[:2]
+    (True, ('axle1_left', 'axle1_right'))
+    >>> figure = again.plot_forces(wheel="axle1_right")       # a matplotlib Figure
     """
 
     def __init__(self, dataset: xr.Dataset) -> None:

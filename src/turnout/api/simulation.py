@@ -1,11 +1,6 @@
 """``turnout.Simulation``: one coupled run of a case, from the parts to a :class:`Result`.
 
->>> import turnout                                                    # doctest: +SKIP
->>> case = turnout.load_case("cases/plain-line-160.toml")             # doctest: +SKIP
->>> with turnout.Simulation(case, formulation="modal", modal_cutoff_hz=750,
-...                         distance_m=0.5) as sim:                   # doctest: +SKIP
-...     result = sim.run(progress=True)
->>> result.max_Q()["axle1_right"]                                     # doctest: +SKIP
+Example: see :class:`Simulation`.
 
 This module is the one place that calls the coupled engine (:mod:`turnout.simulation.run`,
 :mod:`turnout.results.simulation`): :func:`_build`, :func:`_step` and :func:`_dataset`.
@@ -63,6 +58,16 @@ class Simulation:
     Making it builds the parts (FE model, vehicle, contact, track); :meth:`run` runs it once.
     Use it as a context manager, or call :meth:`close`: the co-simulation's track runs in a
     worker process, which closing ends (also when the run fails).
+
+    >>> import turnout
+    >>> case = turnout.load_case("cases/plain-line-160.toml")
+    >>> with turnout.Simulation(case, formulation="modal", modal_cutoff_hz=750,
+    ...                         distance_m=0.2) as sim:
+    ...     result = sim.run()
+    >>> result.complete, result.formulation
+    (True, 'modal')
+    >>> bool(54e3 < result.summary()["static_Q_N"] < 55e3)   # N on each wheel
+    True
     """
 
     def __init__(

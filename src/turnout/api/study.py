@@ -222,7 +222,17 @@ def _run_dask(
 
 
 class Study:
-    """A set of independent runs (:class:`Task`), planned by :meth:`comparison`."""
+    """A set of independent runs (:class:`Task`), planned by :meth:`comparison`.
+
+    >>> import tempfile, turnout
+    >>> study = turnout.Study.comparison(formulations=["fe", "corunning"], cutoffs=[],
+    ...                                  quick=True, out=tempfile.mkdtemp())
+    >>> [task.label for task in study.tasks]
+    ['through-fe', 'through-corunning']
+    >>> done = study.run(executor="serial")
+    >>> done.report().name
+    'report.html'
+    """
 
     def __init__(self, tasks: Sequence[Task], out: str | Path = "results") -> None:
         if not tasks:
@@ -286,7 +296,17 @@ class Study:
 class StudyResult:
     """The runs of a :class:`Study`: their ``summaries`` (label, route, formulation,
     cut-off, output file, CPU and wall times), the study's wall time ``wall_s`` [s] (modes,
-    cluster start-up and runs) and the folder ``out`` of its files."""
+    cluster start-up and runs) and the folder ``out`` of its files.
+
+    >>> import tempfile, turnout
+    >>> study = turnout.Study.comparison(formulations=["corunning"], cutoffs=[], quick=True,
+    ...                                  out=tempfile.mkdtemp())
+    >>> done = study.run(executor="serial")
+    >>> done.labels
+    ['through-corunning']
+    >>> done.result("through-corunning").complete
+    True
+    """
 
     def __init__(
         self, summaries: Sequence[Mapping[str, Any]], wall_s: float, out: str | Path

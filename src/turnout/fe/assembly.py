@@ -69,7 +69,13 @@ def beam_properties(model: FEModel) -> BeamProperties:
 
 
 def assemble(model: FEModel) -> SystemMatrices:
-    """Assemble M, C and K of ``model`` over its active dofs."""
+    """Assemble M, C and K of ``model`` over its active dofs.
+
+    >>> import turnout
+    >>> system = turnout.assemble(turnout.load_model("plain-line", {"length": 30.0}))
+    >>> system.K.shape == system.M.shape == system.C.shape == (system.n_dofs, system.n_dofs)
+    True
+    """
     dofs = model.dofs
     n = dofs.n_dofs
     beam_dofs = dofs.element_dofs(model.beams.connectivity)

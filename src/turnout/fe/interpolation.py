@@ -65,7 +65,14 @@ class PointMap:
 def point_map(
     model: FEModel, rail: str, x: NDArray[np.float64] | float, direction: str
 ) -> PointMap:
-    """Interpolation of rail ``rail`` in ``direction`` (``y`` or ``z``) at positions ``x`` [m]."""
+    """Interpolation of rail ``rail`` in ``direction`` (``y`` or ``z``) at positions ``x`` [m].
+
+    >>> import turnout
+    >>> model = turnout.load_model("plain-line", {"length": 30.0})
+    >>> at = turnout.point_map(model, "left_rail", 15.3, "z")   # Hermite weights of 4 dofs
+    >>> at.dofs.shape, at.matrix(model.dofs.n_dofs).shape[0]
+    ((1, 4), 1)
+    """
     if direction not in DIRECTIONS:
         raise InputError("direction", direction, "'y' (lateral) or 'z' (vertical)")
     body = model.rail(rail)

@@ -66,6 +66,13 @@ def load_model(spec: str = "plain-line", overrides: Mapping[str, Any] | None = N
 
     ``overrides`` are design parameters; dotted keys reach nested tables
     (``rail_pad.stiffness_vertical``).
+
+    >>> import turnout
+    >>> model = turnout.load_model("plain-line", {"length": 30.0})
+    >>> list(model.rail_names)
+    ['left_rail', 'right_rail']
+    >>> turnout.load_model("turnout").named_nodes["crossing"]   # the paper's reference node
+    25000079
     """
     if spec.lower().endswith(".inp"):
         if overrides:

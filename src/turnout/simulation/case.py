@@ -92,7 +92,15 @@ class Irregularity:
 
 @dataclass(frozen=True)
 class Case:
-    """Everything a run needs; defaults: Manchester vehicle at 160 km/h on plain line, fe."""
+    """Everything a run needs; defaults: Manchester vehicle at 160 km/h on plain line, fe.
+
+    >>> import turnout
+    >>> case = turnout.Case(formulation="modal", options={"modal_cutoff_hz": 750})
+    >>> case.options.modal_cutoff_hz, case.n_steps
+    (750.0, 22500)
+    >>> case.with_formulation("fe").options
+    FEOptions(integrator='newmark', integrator_parameter=None)
+    """
 
     vehicle: str = "manchester"
     vehicle_set: dict[str, Any] = field(default_factory=dict)
@@ -238,7 +246,13 @@ def case_from_dict(data: dict[str, Any], source: str = "") -> Case:
 
 
 def load_case(path: str | Path) -> Case:
-    """Read a case TOML file."""
+    """Read a case TOML file (the module docstring lists its keys).
+
+    >>> import turnout
+    >>> case = turnout.load_case("cases/plain-line-160.toml")
+    >>> case.formulation, case.speed_kmh, case.distance_m
+    ('fe', 160.0, 20.0)
+    """
     path = Path(path)
     try:
         data = tomllib.loads(path.read_text())

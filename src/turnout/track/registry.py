@@ -3,6 +3,13 @@
 :data:`FORMULATIONS` is the list every other part of turnout takes the names from (in the
 paper's order); :func:`options_for` makes a formulation's typed options
 (:mod:`turnout.track.options`) and :func:`build_formulation` the formulation itself.
+
+>>> import turnout
+>>> turnout.FORMULATIONS
+('fe', 'cosim', 'modal', 'modal-complex', 'corunning')
+>>> from turnout.track.registry import options_for
+>>> options_for("modal", {"modal_cutoff_hz": 750}).modal_cutoff_hz
+750.0
 """
 
 from __future__ import annotations
