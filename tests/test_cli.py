@@ -12,6 +12,7 @@ from typer.testing import CliRunner
 
 from turnout.cli import app
 from turnout.results import read_receptance
+from turnout.results.netcdf import read_dataset
 
 SHORT = ["--set", "length=12"]
 runner = CliRunner()
@@ -266,3 +267,56 @@ def test_mode_shapes_as_vtu(tmp_path: Path) -> None:
     assert len(fields) == min(3, data["n_modes"]) > 0
     assert fields[0] == f"mode_0001_{data['frequencies_hz'][0]:.1f}Hz"
     assert mesh.point_data[fields[0]].shape == (mesh.points.shape[0], 3)
+
+
+# --- the commands as shells of the Python API ---------------------------------------------------
+
+
+def test_run_takes_formulation_options_by_name(tmp_path: Path) -> None:
+    case = tmp_path / "short.toml"
+    case.write_text(
+        '[track]\nmodel = "plain-line"\nset = { length = 40.0 }\nformulation = "corunning"\n'
+        "[run]\nstart_m = 27.0\ndistance_m = 0.1\n"
+    )
+    out = tmp_path / "run.nc"
+    args = ["run", str(case), "--out", str(out), "--option", "n_frequencies=30", "--json"]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.stderr
+    data = json.loads(result.stdout)
+    assert data["complete"] and data["output"] == str(out) and out.exists()
+    assert json.loads(read_dataset(out).attrs["case"])["options"]["n_frequencies"] == 30
+    bad = runner.invoke(app, ["run", str(case), "--option", "n_frequency=30", "--json"])
+    assert bad.exit_code == 2 and "did you mean 'n_frequencies'" in bad.stderr
+    bad = runner.invoke(app, ["run", str(case), "--formulation", "modal", "--option",
+                              "cutoff_hz=750", "--json"])  # fmt: skip
+    assert bad.exit_code == 2 and "did you mean 'modal_cutoff_hz'" in bad.stderr
+
+
+def test_quick_compare_in_this_process(tmp_path: Path) -> None:
+    args = ["compare", "--quick", "--formulations", "corunning", "--cutoffs", "",
+            "--executor", "serial", "--out", str(tmp_path), "--json"]  # fmt: skip
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.stderr
+    data = json.loads(result.stdout)
+    assert [r["label"] for r in data["runs"]] == ["through-corunning"]
+    assert data["report"] == str(tmp_path / "report.html") and data["wall_s"] > 0
+    assert (tmp_path / "agreement.json").exists() and (tmp_path / "through-corunning.nc").exists()
+    bad = runner.invoke(app, ["compare", "--quick", "--formulations", "abaqus", "--json"])
+    assert bad.exit_code == 2 and "abaqus" in bad.stderr
+
+
+def test_formulation_receptance_and_its_difference_to_fe(tmp_path: Path) -> None:
+    common = ["--n", "12", "--fmax", "500", "--out", str(tmp_path)]
+    fe = run_json("receptance", "--at", "left_rail:6", *common)
+    corunning = run_json("receptance", "--at", "left_rail:6", "--formulation", "corunning", *common)
+    assert corunning["files"][0].endswith("receptance_left_rail_6_z_corunning.nc")
+    ratio = np.array(corunning["amplitude_m_per_N"]) / np.array(fe["amplitude_m_per_N"])
+    assert np.all((ratio > 0.5) & (ratio < 2.0))
+    compared = run_json(
+        "compare-receptance", "--model", "plain-line", "--node", "left_rail:6",
+        "--formulations", "fe,corunning", "--cutoffs", "300", *common,
+    )  # fmt: skip
+    errors = compared["rms_amplitude_difference_to_fe_dB"]["left_rail:6"]
+    assert errors["fe"] == 0.0 and 0.0 < errors["corunning"] < 6.0
+    names = {Path(p).name for p in compared["files"]}
+    assert {"compare_receptance_left_rail_6.png", "damping_law.png"} <= names

@@ -20,7 +20,7 @@ def _run(case: Case):
     try:
         return Runner(sim).run()
     finally:
-        getattr(sim.track, "close", lambda: None)()
+        sim.track.close()
 
 
 @pytest.fixture(scope="module")
