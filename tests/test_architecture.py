@@ -19,7 +19,7 @@ import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src"
 
-BASE = ("errors", "validation", "atomic", "cache", "progress", "_version")
+BASE = ("errors", "validation", "atomic", "cache", "progress", "jit_cache", "_version")
 """Top-level modules every stage may use; they import only each other."""
 
 TIERS: tuple[tuple[str, ...], ...] = (

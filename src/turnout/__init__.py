@@ -21,7 +21,7 @@ a cycle (``tests/test_architecture.py`` checks both):
 
 Base modules, usable by every stage and importing no stage: :mod:`turnout.errors`,
 :mod:`turnout.validation`, :mod:`turnout.atomic`, :mod:`turnout.cache`, :mod:`turnout.progress`,
-:mod:`turnout._version`. This package itself is the façade on top of all.
+:mod:`turnout.jit_cache`, :mod:`turnout._version`. This package itself is the façade on top of all.
 
 Coordinates follow the reference paper: x along the track, y lateral, z vertical positive
 downwards. SI units throughout.
@@ -29,6 +29,10 @@ downwards. SI units throughout.
 
 from importlib.metadata import PackageNotFoundError, version
 from typing import TYPE_CHECKING
+
+from turnout import jit_cache as _jit_cache
+
+_jit_cache.ensure_consistent()  # before any compiled function is loaded from numba's cache
 
 try:
     __version__ = version("turnout")

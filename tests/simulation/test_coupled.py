@@ -124,12 +124,12 @@ def test_dipped_joint_p2_converges_with_time_step_and_mesh_and_grows_with_speed(
 
 
 def test_an_interrupted_run_keeps_what_it_computed(tmp_path):
-    """Ctrl-C during a run: the record holds the steps done, flagged incomplete, and the
-    netCDF written from it says so."""
+    """Ctrl-C during a run (noticed between the compiled blocks of steps): the record holds
+    every step done, flagged incomplete, and the netCDF written from it says so."""
     from turnout.results.netcdf import read_dataset, write_dataset
     from turnout.results.simulation import simulation_dataset
 
-    case = replace(SHORT, formulation="corunning", every=1)
+    case = replace(SHORT.with_formulation("corunning"), every=1)
     sim = build_simulation(case)
 
     def interrupt(done: int, total: int) -> None:
@@ -137,10 +137,12 @@ def test_an_interrupted_run_keeps_what_it_computed(tmp_path):
             raise KeyboardInterrupt
 
     record = Runner(sim).run(interrupt)
-    assert not record.complete and record.steps_done == 400
-    assert len(record.Q) == 401  # the static start and every step done
+    done = record.steps_done
+    assert not record.complete and 400 <= done < case.n_steps
+    assert len(record.Q) == done + 1  # the static start and every step done
+    np.testing.assert_allclose(record.time_s[-1], done * case.dt_s, rtol=1e-12)
     path = write_dataset(simulation_dataset(record, case, sim.vehicle.axle_offsets),
                          tmp_path / "partial.nc")  # fmt: skip
     ds = read_dataset(path)
-    assert ds.attrs["complete"] == 0 and ds.sizes["time"] == 401
+    assert ds.attrs["complete"] == 0 and ds.sizes["time"] == done + 1
     np.testing.assert_allclose(ds["Q"].isel(time=0), STATIC_WHEEL_LOAD_N, rtol=2e-4)

@@ -8,7 +8,6 @@ import pytest
 from turnout.results.simulation import simulation_dataset
 from turnout.simulation.case import Case
 from turnout.simulation.run import Runner, build_simulation
-from turnout.simulation.turnout_runner import MultiBodyRunner
 
 STATIC_WHEEL_LOAD_N = 44_482 * 9.81 / 8
 # through route, 160 km/h: the leading right wheel hands over from the curved stock rail to the
@@ -20,9 +19,7 @@ CASE = Case(model="turnout", model_set={}, formulation="fe", start_m=6.8, distan
 @pytest.fixture(scope="module")
 def run():
     sim = build_simulation(CASE)
-    runner = Runner(sim)
-    assert isinstance(runner, MultiBodyRunner)
-    return sim, runner.run()
+    return sim, Runner(sim).run()
 
 
 def test_static_start_carries_the_weight_on_every_wheel(run):
@@ -75,9 +72,11 @@ def test_static_start_shares_a_wheel_between_two_bodies(formulation):
 
     from turnout.contact.wheel_rail import T_Q
 
-    sim = build_simulation(replace(CASE, formulation=formulation, start_m=7.1, distance_m=0.01))
+    sim = build_simulation(
+        replace(CASE.with_formulation(formulation), start_m=7.1, distance_m=0.01)
+    )
     runner = Runner(sim)
     runner.start()
-    pair_q = runner.pair_total[:, T_Q].reshape(8, 2)
+    pair_q = runner.loop.state.total[:, T_Q].reshape(8, 2)
     assert (pair_q[1] > 0.1 * STATIC_WHEEL_LOAD_N).all()
     np.testing.assert_allclose(pair_q.sum(axis=1), STATIC_WHEEL_LOAD_N, rtol=1e-3)

@@ -25,15 +25,13 @@ Compiled use. :meth:`SlicedContact.kernel_args` gives (positions, data, dy0, ddy
 htab, hdu, params) with ``data`` (n_slices, n_phi, n_dy, 2, N_FIELDS);
 :func:`sliced_wheel_contact` takes them, then (side, speed, curvature, x, ws, rail, cand, total,
 geo, work) and fills ``cand`` (2, N_CAND) and ``total`` (N_TOTAL) exactly as
-:func:`~turnout.contact.wheel_rail.wheel_contact`, whose physics it reuses unchanged (it feeds
-the blended geometry through a 2 × 2 table, see :func:`_blended_wheel_contact`). Status: bit 1
-(value 1) the pose was outside the tables' (Δy, φ) grid, bit 2 (value 2) x was outside the
-slices' range and the end slice was used.
+:func:`~turnout.contact.wheel_rail.wheel_contact`, whose physics
+(:func:`~turnout.contact.wheel_rail.contact_forces`) it applies to the blended geometry.
+Status: bit 1 (value 1) the pose was outside the tables' (Δy, φ) grid, bit 2 (value 2) x was
+outside the slices' range and the end slice was used.
 """
 
 from __future__ import annotations
-
-import math
 
 import numba
 import numpy as np
@@ -65,31 +63,26 @@ from turnout.contact.wheel_rail import (
     WS_PHI,
     WS_Y,
     WS_Z,
-    wheel_contact,
+    contact_forces,
 )
 from turnout.contact.wheelset import Layout, pose_kernel
 from turnout.errors import InputError
 from turnout.validation import require_positive
 
 
-@numba.njit(cache=True)
-def sliced_lookup(positions, data, dy0, ddy, phi0, dphi, x, dy, phi, out, work):
-    """Blended candidates (2, N_FIELDS) into ``out`` at track position ``x`` [m] and pose
-    (dy [m], phi [rad]); ``work`` (2, N_FIELDS) scratch. Returns the status (module doc)."""
-    n = positions.size
-    status = 0
-    if n == 1:
-        return table_lookup(data[0], dy0, ddy, phi0, dphi, dy, phi, out)
-    if x < positions[0] or x > positions[n - 1]:
-        status = 2
-    i = np.searchsorted(positions, x, side="right") - 1
-    i = min(max(i, 0), n - 2)
-    w = (x - positions[i]) / (positions[i + 1] - positions[i])
-    w = min(max(w, 0.0), 1.0)
-    status |= table_lookup(data[i], dy0, ddy, phi0, dphi, dy, phi, out)
+@numba.njit(cache=True, nogil=True)
+def window_lookup(x_a, x_b, data_a, data_b, dy0, ddy, phi0, dphi, x, dy, phi, out, work):
+    """Blended candidates (2, N_FIELDS) into ``out`` at ``x`` [m] between the slices at
+    ``x_a`` < ``x_b`` with tables ``data_a``, ``data_b`` (x outside clamps to the nearer one;
+    ``data_b`` unused where ``x_b`` <= ``x_a``: a single slice), pose (dy [m], phi [rad]);
+    ``work`` (2, N_FIELDS) scratch. Returns the table status (bit 1: pose off the grid)."""
+    status = table_lookup(data_a, dy0, ddy, phi0, dphi, dy, phi, out)
+    if x_b <= x_a:
+        return status
+    w = min(max((x - x_a) / (x_b - x_a), 0.0), 1.0)
     if w == 0.0:
         return status
-    status |= table_lookup(data[i + 1], dy0, ddy, phi0, dphi, dy, phi, work)
+    status |= table_lookup(data_b, dy0, ddy, phi0, dphi, dy, phi, work)
     for k in range(2):
         va = out[k, VALID]
         vb = work[k, VALID]
@@ -103,34 +96,25 @@ def sliced_lookup(positions, data, dy0, ddy, phi0, dphi, x, dy, phi, out, work):
     return status
 
 
-@numba.njit(cache=True)
-def _blended_wheel_contact(
-    geo, dy, phi, htab, hdu, params, side, speed, curvature, ws, rail, cand, total, tiny
-):
-    """:func:`wheel_contact` on the given blended candidates ``geo`` at pose (dy, phi).
-
-    ``tiny`` (2, 2, 2, N_FIELDS) scratch: a 2 × 2 table of unit steps whose bilinear lookup at
-    (dy, phi) returns ``geo`` exactly: slot 0 is valid on the corners of the first Δy column and
-    the query sits at fraction 1 − v0 along Δy, slot 1 valid on the first φ row at fraction
-    1 − v1 along φ, so the lookup's valid weights are v0, v1 and its renormalised fields equal
-    ``geo``'s. This reuses wheel_contact's physics unchanged.
-    """
-    v0 = min(max(geo[0, VALID], 0.0), 1.0)
-    v1 = min(max(geo[1, VALID], 0.0), 1.0)
-    for p in range(2):
-        for i in range(2):
-            for k in range(2):
-                valid = (k == 0 and i == 0) or (k == 1 and p == 0)
-                for f in range(VALID):
-                    tiny[p, i, k, f] = geo[k, f] if valid else math.nan
-                tiny[p, i, k, VALID] = 1.0 if valid and geo[k, VALID] > 0.0 else 0.0
-    return wheel_contact(  # geo is copied into tiny: it serves as wheel_contact's scratch
-        tiny, dy - (1.0 - v0), 1.0, phi - (1.0 - v1), 1.0, htab, hdu, params, side, speed,
-        curvature, ws, rail, cand, total, geo,
+@numba.njit(cache=True, nogil=True)
+def sliced_lookup(positions, data, dy0, ddy, phi0, dphi, x, dy, phi, out, work):
+    """Blended candidates (2, N_FIELDS) into ``out`` at track position ``x`` [m] and pose
+    (dy [m], phi [rad]); ``work`` (2, N_FIELDS) scratch. Returns the status (module doc)."""
+    n = positions.size
+    if n == 1:
+        return table_lookup(data[0], dy0, ddy, phi0, dphi, dy, phi, out)
+    status = 0
+    if x < positions[0] or x > positions[n - 1]:
+        status = 2
+    i = np.searchsorted(positions, x, side="right") - 1
+    i = min(max(i, 0), n - 2)
+    return status | window_lookup(
+        positions[i], positions[i + 1], data[i], data[i + 1], dy0, ddy, phi0, dphi, x, dy, phi,
+        out, work,
     )  # fmt: skip
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def sliced_wheel_contact(
     positions,
     data,
@@ -155,17 +139,32 @@ def sliced_wheel_contact(
     """Contact of one wheel at track position ``x`` [m] on a sliced rail; fills ``cand``
     (2, N_CAND) and ``total`` (N_TOTAL) as :func:`wheel_contact`; returns the status.
 
-    ``positions … params``: :meth:`SlicedContact.kernel_args`; ``geo`` (2, N_FIELDS) and
-    ``work`` (2, 2, 2, N_FIELDS) scratch.
+    ``positions … params``: :meth:`SlicedContact.kernel_args`; ``geo`` and ``work``
+    (2, N_FIELDS) scratch.
     """
-    dy, _, phi = pose_kernel(
+    dy, dz, phi = pose_kernel(
         side, ws[WS_Y], ws[WS_Z], ws[WS_PHI], params[P_B], params[P_R0], params[P_YRAIL],
         rail[RAIL_DY], rail[RAIL_DZ], rail[RAIL_PHI],
     )  # fmt: skip
-    status = sliced_lookup(positions, data, dy0, ddy, phi0, dphi, x, dy, phi, geo, work[0, 0])
-    _blended_wheel_contact(
-        geo, dy, phi, htab, hdu, params, side, speed, curvature, ws, rail, cand, total, work
-    )
+    status = sliced_lookup(positions, data, dy0, ddy, phi0, dphi, x, dy, phi, geo, work)
+    contact_forces(geo, dz, htab, hdu, params, side, speed, curvature, ws, rail, cand, total)
+    total[T_STATUS] = status
+    return status
+
+
+@numba.njit(cache=True, nogil=True)
+def window_wheel_contact(
+    x_a, x_b, data_a, data_b, dy0, ddy, phi0, dphi, htab, hdu, params, side, speed, curvature,
+    x, ws, rail, cand, total, geo, work,
+):  # fmt: skip
+    """:func:`sliced_wheel_contact` between two slices given by their tables (the coupled
+    loop's per-pair window, :func:`window_lookup`); returns the table status."""
+    dy, dz, phi = pose_kernel(
+        side, ws[WS_Y], ws[WS_Z], ws[WS_PHI], params[P_B], params[P_R0], params[P_YRAIL],
+        rail[RAIL_DY], rail[RAIL_DZ], rail[RAIL_PHI],
+    )  # fmt: skip
+    status = window_lookup(x_a, x_b, data_a, data_b, dy0, ddy, phi0, dphi, x, dy, phi, geo, work)
+    contact_forces(geo, dz, htab, hdu, params, side, speed, curvature, ws, rail, cand, total)
     total[T_STATUS] = status
     return status
 
@@ -324,7 +323,7 @@ class SlicedContact:
         sliced_wheel_contact(
             positions, data, t.dy0, t.ddy, t.phi0, t.dphi, htab, hdu, self.params, side, speed,
             curvature, float(x), ws, rail, cand, total, np.empty((2, N_FIELDS)),
-            np.empty((2, 2, 2, N_FIELDS)),
+            np.empty((2, N_FIELDS)),
         )  # fmt: skip
         if float(x) < self.slices.x_range[0] or float(x) > self.slices.x_range[1]:
             total[T_STATUS] = int(total[T_STATUS]) | 2

@@ -95,15 +95,24 @@ def wheel_contact(
     ``data … dphi``: :meth:`ContactTable.kernel_args`; ``htab, hdu``: :func:`hertz_table`;
     ``geo`` (2, N_FIELDS) scratch. ``speed`` V [m/s] > 0, ``curvature`` κ [1/m] (right > 0).
     """
-    r0 = params[P_R0]
     dy, dz, phi = pose_kernel(
-        side, ws[WS_Y], ws[WS_Z], ws[WS_PHI], params[P_B], r0, params[P_YRAIL],
+        side, ws[WS_Y], ws[WS_Z], ws[WS_PHI], params[P_B], params[P_R0], params[P_YRAIL],
         rail[RAIL_DY], rail[RAIL_DZ], rail[RAIL_PHI],
     )  # fmt: skip
     status = table_lookup(data, dy0, ddy, phi0, dphi, dy, phi, geo)
+    contact_forces(geo, dz, htab, hdu, params, side, speed, curvature, ws, rail, cand, total)
+    total[T_STATUS] = status
+    return status
+
+
+@numba.njit(cache=True, nogil=True)
+def contact_forces(geo, dz, htab, hdu, params, side, speed, curvature, ws, rail, cand, total):
+    """The physics of :func:`wheel_contact` on the candidates ``geo`` (2, N_FIELDS) of the
+    wheel's pose (its vertical position ``dz`` [m] relative to the rail profile): Hertz,
+    creepages, Polach; fills ``cand`` and ``total`` (status 0)."""
+    r0 = params[P_R0]
     for f in range(N_TOTAL):
         total[f] = 0.0
-    total[T_STATUS] = status
     rl = side * rail[RAIL_PHI]
     crl, srl = math.cos(rl), math.sin(rl)
     for k in range(2):
@@ -167,7 +176,6 @@ def wheel_contact(
     total[T_RX] = -total[T_FX]
     total[T_RY] = -total[T_FY]
     total[T_RZ] = -total[T_FZ]
-    return status
 
 
 @numba.njit(cache=True)

@@ -18,7 +18,7 @@ import numpy as np
 import xarray as xr
 
 from turnout.simulation.case import Case
-from turnout.simulation.run import Record
+from turnout.simulation.loop import Record
 from turnout.vehicle import dof_names
 
 WHEELS = tuple(f"axle{a}_{side}" for a in range(1, 5) for side in ("left", "right"))
@@ -27,19 +27,18 @@ WHEELS = tuple(f"axle{a}_{side}" for a in range(1, 5) for side in ("left", "righ
 def simulation_dataset(
     record: Record, case: Case, axle_offsets: np.ndarray, extra: dict[str, Any] | None = None
 ) -> xr.Dataset:
-    """The :class:`~turnout.simulation.run.Record` of a run of ``case`` as a Dataset."""
+    """The :class:`~turnout.simulation.loop.Record` of a run of ``case`` as a Dataset."""
     t = np.asarray(record.time_s, dtype=float)
     x_front = np.asarray(record.x_front_m, dtype=float)
     offsets = np.repeat(np.asarray(axle_offsets, dtype=float), 2)
     wheel_s = x_front[:, None] + offsets[None, :]
-    wheel_x = np.asarray(record.wheel_x, dtype=float) if record.wheel_x else wheel_s
-    rail_names = sorted({name for rails in record.rails for name in rails})
-    rail_index = np.array([[rail_names.index(n) for n in rails] for rails in record.rails])
+    names = list(record.names)
 
     def var(data: Any, dims: tuple[str, ...], units: str, description: str) -> xr.Variable:
         return xr.Variable(dims, np.asarray(data), {"units": units, "description": description})
 
     tw = ("time", "wheel")
+    slot = (*tw, "body_slot")
     ds = xr.Dataset(
         {
             "Q": var(record.Q, tw, "N", "vertical wheel-rail force on the rail, + downwards"),
@@ -66,37 +65,33 @@ def simulation_dataset(
                 record.q, ("time", "dof"), "m or rad", "vehicle displacements in track frames"
             ),
             "rail_body": var(
-                rail_index, tw, "1", "index into the attribute rail_bodies of the carrying rail"
+                record.body,
+                tw,
+                "1",
+                "index into the attribute rail_bodies of the wheel's primary rail",
+            ),
+            "Q_body": var(record.pair_Q, slot, "N", "Q on each rail body touched, + downwards"),
+            "Y_body": var(record.pair_Y, slot, "N", "Y on each rail body touched, + outwards"),
+            "body": var(
+                np.asarray(record.pair_body).reshape(-1, len(WHEELS), 2),
+                slot,
+                "1",
+                "index into the attribute rail_bodies of each body touched (-1: none)",
             ),
         },
         coords={
             "time": ("time", t, {"units": "s"}),
             "x_front": ("time", x_front, {"units": "m", "description": "leading axle"}),
             "wheel": ("wheel", list(WHEELS)),
-            "wheel_x": (tw, wheel_x, {"units": "m", "description": "model x of the wheel"}),
+            "wheel_x": (tw, record.wheel_x, {"units": "m", "description": "model x of the wheel"}),
             "wheel_s": (tw, wheel_s, {"units": "m", "description": "arc length along the route"}),
             "contact": ("contact", ["tread", "flange"]),
             "creepage": ("creepage", ["xi_x", "xi_y", "spin"]),
             "direction": ("direction", ["y", "z"]),
+            "body_slot": ("body_slot", ["primary", "second"]),
         },
     )
     ds = ds.assign_coords(dof=("dof", list(dof_names())))
-    if record.pair_Q:  # turnout: per wheel and body slot (primary, second)
-        names = sorted({*rail_names, *(n for rails in record.pair_rails for n in rails if n)})
-        rail_names = names
-        ds["rail_body"] = var(
-            [[names.index(n) for n in rails] for rails in record.rails], tw, "1",
-            "index into the attribute rail_bodies of the wheel's primary rail",
-        )  # fmt: skip
-        slot = (*tw, "body_slot")
-        body = [[names.index(n) if n else -1 for n in rails] for rails in record.pair_rails]
-        ds["Q_body"] = var(record.pair_Q, slot, "N", "Q on each rail body touched, + downwards")
-        ds["Y_body"] = var(record.pair_Y, slot, "N", "Y on each rail body touched, + outwards")
-        ds["body"] = var(
-            np.asarray(body).reshape(-1, len(WHEELS), 2), slot, "1",
-            "index into the attribute rail_bodies of each body touched (-1: none)",
-        )  # fmt: skip
-        ds = ds.assign_coords(body_slot=("body_slot", ["primary", "second"]))
     simulated = float(t[-1] - t[0]) if t.size > 1 else 0.0
     ds.attrs = {
         "case": json.dumps(case.to_dict(), sort_keys=True, default=str),
@@ -105,7 +100,7 @@ def simulation_dataset(
         "route": case.route,
         "speed_kmh": case.speed_kmh,
         "dt_s": case.dt_s,
-        "rail_bodies": json.dumps(rail_names),
+        "rail_bodies": json.dumps(names),
         "cpu_s": record.cpu_s,
         "cpu_s_per_simulated_s": record.cpu_s / simulated if simulated > 0 else float("nan"),
         "steps": record.steps_done,

@@ -69,12 +69,13 @@ crossing rail from the nose tip, the wing rail between the throat and the nose t
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
 
+from turnout.contact.profiles import Profile
 from turnout.contact.sc_curves import rail_head
 from turnout.contact.sc_slices import full_profile, sc_slices
 from turnout.contact.slices import RailSlices
@@ -157,6 +158,7 @@ class _Line:
     check: bool
     own_side: bool  # the body's profiles use this route's side-local axes
     mirrored: bool = False
+    nominal: bool = False  # on the route's rail line by definition (offset 0)
     ends: tuple[int, int] = (-1, -1)  # model node at its smallest and largest x
 
 
@@ -227,17 +229,19 @@ class RouteRails:
         *,
         params: ScProfiles | None = None,
         reach_m: float = REACH_M,
+        rail_profile: Profile | None = None,
     ) -> RouteRails:
         """The route's bodies on ``model`` (a turnout built from ``design``, or a plain line).
 
         ``route``: ``through`` or ``diverging`` (turnout only), facing move. ``params``: the
         assumed switch and crossing geometry of :func:`~turnout.contact.sc_slices.sc_slices`.
+        ``rail_profile``: a plain line's cross-section (default: the design's 60E1 head).
         """
         require_choice("route", route, ROUTES)
         reach_m = require_positive("reach_m", reach_m)
         names = set(model.rail_names)
         if set(PLAIN_RAILS) <= names:
-            return cls._plain(model, design, route, reach_m)
+            return cls._plain(model, design, route, reach_m, rail_profile)
         if "crossing_rail" not in names:
             raise InputError("model", model.name, "a plain line or a turnout model")
         if not isinstance(design, TurnoutDesign):
@@ -275,7 +279,7 @@ class RouteRails:
                         name in CHECK_RAILS,
                         body_route == route and not mirrored,
                         mirrored,
-                        _ends(model, name),
+                        ends=_ends(model, name),
                     )
                 )
             sides.append(tuple(lines))
@@ -286,28 +290,67 @@ class RouteRails:
 
     @classmethod
     def _plain(
-        cls, model: FEModel, design: TrackDesign | None, route: str, reach_m: float
+        cls,
+        model: FEModel,
+        design: TrackDesign | None,
+        route: str,
+        reach_m: float,
+        rail_profile: Profile | None,
     ) -> RouteRails:
         if route != "through":
             raise InputError("route", route, "'through' on a plain line")
-        head_width = design.rail_head_width if design is not None else 0.072
-        lines = []
-        for name in PLAIN_RAILS:
-            xs = model.coords[model.rail(name).nodes, :2]
-            order = np.argsort(xs[:, 0], kind="stable")
-            x, y = xs[order, 0], xs[order, 1]
-            lines.append(
-                _Line(name, x, y, float(x[0]), float(x[-1]), False, True, False, _ends(model, name))
+        if rail_profile is None:  # the design's own 60E1 head
+            head_width = design.rail_head_width if design is not None else 0.072
+            rail_profile = full_profile(
+                rail_head(round(0.5 * head_width, 12)), "rail", ScProfiles()
             )
-        offset = 0.5 * float(lines[1].y.mean() - lines[0].y.mean())
-        head = rail_head(round(0.5 * head_width, 12))
-        slices = {
-            n: RailSlices.from_pairs([(0.0, full_profile(head, n, ScProfiles()))], n)
-            for n in PLAIN_RAILS
-        }
-        end = float(max(line.x[-1] for line in lines))
-        shape = _Route(None, offset, end)
-        return cls(route, PLAIN_RAILS, offset, reach_m, shape, ((lines[0],), (lines[1],)), slices)
+        left = model.coords[model.rail("left_rail").nodes, 1].mean()
+        right = model.coords[model.rail("right_rail").nodes, 1].mean()
+        rail_offset = 0.5 * float(right - left)
+        sides = (((-np.inf, "left_rail"),), ((-np.inf, "right_rail"),))
+        return cls.along(model, sides, rail_profile, rail_offset=rail_offset, reach_m=reach_m)
+
+    @classmethod
+    def along(
+        cls,
+        model: FEModel,
+        sides: tuple[Sequence[tuple[float, str]], Sequence[tuple[float, str]]],
+        rail_profile: Profile,
+        *,
+        rail_offset: float,
+        reach_m: float = REACH_M,
+    ) -> RouteRails:
+        """One body per wheel along a route given by the rails of each side (left, right): a
+        sequence of (x where the rail starts carrying [m], rail body name), the first from
+        −∞; each body has the one cross-section ``rail_profile`` and lies on the route's rail
+        line (offset 0, ``rail_offset`` [m] from the centre line): a plain line, or the through
+        route of a model read from an Abaqus deck (:func:`~turnout.track.moving_load.route_for`).
+        """
+        all_lines: list[tuple[_Line, ...]] = []
+        for entries in sides:
+            lines = []
+            for k, (start, name) in enumerate(entries):
+                xs = model.coords[model.rail(name).nodes, :2]
+                order = np.argsort(xs[:, 0], kind="stable")
+                x, y = xs[order, 0], xs[order, 1]
+                end = entries[k + 1][0] if k + 1 < len(entries) else float(x[-1])
+                lines.append(
+                    _Line(
+                        name, np.ascontiguousarray(x), np.ascontiguousarray(y),
+                        max(float(start), float(x[0])), min(float(end), float(x[-1])), False,
+                        True, nominal=True, ends=_ends(model, name),
+                    )
+                )  # fmt: skip
+            all_lines.append(tuple(lines))
+        names = tuple(
+            n for n in model.rail_names if any(n == ln.name for s in all_lines for ln in s)
+        )
+        slices = {n: RailSlices.from_pairs([(0.0, rail_profile)], n) for n in names}
+        end = float(max(line.x[-1] for s in all_lines for line in s))
+        shape = _Route(None, rail_offset, end)
+        return cls(
+            "through", names, rail_offset, reach_m, shape, (all_lines[0], all_lines[1]), slices
+        )
 
     # ------------------------------------------------------------------ geometry
     @property
@@ -324,8 +367,8 @@ class RouteRails:
     def _offset(self, sigma: int, line: _Line, x: FloatArray) -> FloatArray:
         """Offset [m] of ``line`` from the nominal origin along the field-ward normal at x."""
         x = np.asarray(x, dtype=float)
-        if line.mirrored:  # the V nose's other flank is the diverging gauge line (docstring)
-            return np.zeros_like(x)
+        if line.mirrored or line.nominal:  # the V nose's other flank is the diverging
+            return np.zeros_like(x)  # gauge line (module docstring); a nominal line is the route's
         py, fx, fy = self._route.frame(sigma, x)
         t = np.zeros_like(x)
         for _ in range(4):  # fixed point of P_y + t f_y = y_body(x + t f_x); |f_x/f_y| < 0.1
@@ -415,7 +458,7 @@ class RouteRails:
 
     def _band_edges(self, sigma: int, line: _Line) -> list[float]:
         """Where ``|offset|`` crosses the reach (bisection on the body's node grid)."""
-        if line.mirrored:
+        if line.mirrored or line.nominal:
             return []
         x = line.x[(line.x >= line.start) & (line.x <= line.end)]
         if x.size < 2:

@@ -6,19 +6,62 @@ reference line). Per step the loop asks for the rail motion at the step's contac
 coupling), solves the contact, and hands the forces back (:meth:`~TrackFormulation.advance`).
 Forces and displacements are (n, 2) arrays with columns (lateral y, vertical z), z positive
 downwards; forces are those the wheels exert on the rails [N], displacements in m.
+
+The compiled step
+-----------------
+The coupled loop (:mod:`turnout.simulation.loop`) runs its steps in one compiled function and
+talks to the track through two compiled generic functions, :func:`track_predict` and
+:func:`track_advance`, whose implementation numba picks by the type of the formulation's
+*kernel state* (a :class:`typing.NamedTuple` of arrays, :meth:`TrackFormulation.kernel`): each
+formulation registers its own pair with :func:`register_kernel`, so the loop is compiled (and
+cached on disk) once per formulation and never asks which one it has. The points of a call are
+the loop's wheel/rail-body *pairs*, always the same number, as arrays: ``body`` (n,) the model's
+rail body index (:attr:`~turnout.fe.model.FEModel.rail_names` order), ``x`` (n,) [m] and
+``active`` (n,) whether the pair touches (an inactive pair lies on its wheel's other body and
+carries no force; a formulation may ignore it or keep a state for it, as co-running does).
+
+* ``track_predict(kernel, body, x, active, u, c) -> int``: ``u`` (n, 2) the load-free
+  end-of-step rail displacement at the points, ``c`` (2n, 2n) the one-step compliance (rows
+  and columns y₀, z₀, y₁, …; zero where a point is inactive). Returns 1 when ``c`` is the
+  compliance (implicit, monolithic coupling), 0 when the formulation exchanges explicitly (the
+  loop then evaluates the contact once on ``u``), negative on an error (:data:`KERNEL_OFF_RAIL`:
+  a point off its rail body; :data:`KERNEL_NOT_PREPARED`: data :meth:`TrackFormulation.prepare`
+  should have made).
+* ``track_advance(kernel, body, x, active, forces, u, v) -> int``: integrate the step under
+  ``forces`` (n, 2) at the points; ``u``, ``v`` (n, 2) the rail displacement and velocity at the
+  points at its end. Returns 0, or a negative error as above.
+
+Before each block of steps the loop calls :meth:`TrackFormulation.prepare` with the bodies and
+the stretches of x the pairs will visit, so a formulation that builds data lazily (the FE
+influence columns) has it ready; the compiled functions never allocate what outlives a step.
 """
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
+import numba
 import numpy as np
+from numba.core import types
+from numba.extending import overload
 from numpy.typing import NDArray
 
 from turnout.errors import InputError
 
 FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+KERNEL_IMPLICIT = 1
+"""track_predict's return: the compliance is given (monolithic coupling)."""
+KERNEL_EXPLICIT = 0
+"""track_predict's return: no compliance; the forces are evaluated on the predicted rail."""
+KERNEL_OFF_RAIL = -1
+"""A point lies off its rail body."""
+KERNEL_NOT_PREPARED = -2
+"""A point needs data that :meth:`TrackFormulation.prepare` was not asked to make."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -127,3 +170,64 @@ class TrackFormulation(ABC):
         """CPU seconds [s] spent so far by the formulation's worker processes (0.0 without any):
         added to this process's CPU time it gives the run's cost."""
         return 0.0
+
+    # -- the compiled step (module docstring) ----------------------------------------------------
+    def kernel(self, n_points: int = 16) -> tuple[Any, ...]:
+        """The kernel state (a NamedTuple registered with :func:`register_kernel`) over this
+        formulation's own arrays for calls with ``n_points`` points, current after
+        :meth:`static`; the compiled step updates them in place, so the Python contract sees
+        the state it left."""
+        raise NotImplementedError(f"{self.name} has no compiled kernel")
+
+    def prepare(self, body: IntArray, x_min: FloatArray, x_max: FloatArray) -> None:  # noqa: B027
+        """Make what the kernel needs for points on model rail bodies ``body`` (m,) within
+        ``x_min`` … ``x_max`` (m,) [m] (called before each block of compiled steps)."""
+
+
+# -- the compiled contract (module docstring) -------------------------------------------------
+def track_predict(kernel, body, x, active, u, c):
+    """Compiled: load-free end-of-step rail displacement and compliance (module docstring)."""
+    raise NotImplementedError("compiled only: called from a numba function")
+
+
+def track_advance(kernel, body, x, active, forces, u, v):
+    """Compiled: one step under ``forces``; rail motion at the points (module docstring)."""
+    raise NotImplementedError("compiled only: called from a numba function")
+
+
+def register_kernel(state: type, predict: Callable[..., Any], advance: Callable[..., Any]) -> None:
+    """Make the compiled ``predict`` and ``advance`` (numba functions with the signatures of
+    :func:`track_predict` and :func:`track_advance`) the implementation for kernel states of
+    the NamedTuple class ``state``."""
+
+    def matches(kernel: Any) -> bool:
+        return (
+            isinstance(kernel, types.BaseNamedTuple)
+            and getattr(kernel, "instance_class", None) is state
+        )
+
+    @overload(track_predict, jit_options={"nogil": True})
+    def _predict(kernel, body, x, active, u, c):
+        if matches(kernel):
+            return lambda kernel, body, x, active, u, c: predict(kernel, body, x, active, u, c)
+        return None
+
+    @overload(track_advance, jit_options={"nogil": True})
+    def _advance(kernel, body, x, active, forces, u, v):
+        if matches(kernel):
+            return lambda kernel, body, x, active, forces, u, v: advance(
+                kernel, body, x, active, forces, u, v
+            )
+        return None
+
+
+@numba.njit(cache=True, nogil=True)
+def predict_kernel(kernel, body, x, active, u, c):
+    """:func:`track_predict` callable from Python (the formulations' Python contract)."""
+    return track_predict(kernel, body, x, active, u, c)
+
+
+@numba.njit(cache=True, nogil=True)
+def advance_kernel(kernel, body, x, active, forces, u, v):
+    """:func:`track_advance` callable from Python (the formulations' Python contract)."""
+    return track_advance(kernel, body, x, active, forces, u, v)

@@ -44,7 +44,9 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import NamedTuple
 
+import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -52,7 +54,17 @@ from turnout.errors import InputError
 from turnout.fe.assembly import SystemMatrices
 from turnout.fe.model import FEModel
 from turnout.track import kernels
-from turnout.track.base import ContactPoints, FloatArray, RailState, TrackFormulation
+from turnout.track.base import (
+    KERNEL_IMPLICIT,
+    KERNEL_OFF_RAIL,
+    ContactPoints,
+    FloatArray,
+    RailState,
+    TrackFormulation,
+    advance_kernel,
+    predict_kernel,
+    register_kernel,
+)
 from turnout.track.corunning_model import (
     CB,
     CG,
@@ -65,6 +77,7 @@ from turnout.track.corunning_model import (
 )
 from turnout.track.corunning_tuning import TuningTable, cached_tuning
 from turnout.track.integrators import GeneralizedAlpha
+from turnout.track.points import PointArrays, point_arrays
 from turnout.validation import require_positive
 
 DOFS_PER_POINT = 6
@@ -85,7 +98,7 @@ class CoRunning(TrackFormulation):
     """
 
     name = "corunning"
-    _step: tuple[ContactPoints, FloatArray, FloatArray, FloatArray] | None
+    _step: tuple[ContactPoints, FloatArray, FloatArray] | None
 
     def __init__(
         self,
@@ -128,6 +141,14 @@ class CoRunning(TrackFormulation):
         self._positions = np.concatenate([t.position_m for t in tunings]).astype(float)
         self._rows = np.ascontiguousarray(np.concatenate([t.parameters for t in tunings]))
         self._offsets = np.cumsum([0] + [t.position_m.size for t in tunings]).astype(np.int64)
+        # the kernel's points name model rail bodies: their rows in the table (−1: not tuned)
+        self._rail_names = tuple(model.rail_names) if model is not None else names
+        self._table_row = np.array(
+            [self._rail_id.get(name, -1) for name in self._rail_names], dtype=np.int64
+        )
+        s = self.scheme
+        self._coefficients = np.array([dt, s.beta, s.gamma, s.alpha_m, s.alpha_f, *self._mck])
+        self._kernel: CoRunningKernel | None = None
         self._start(0)
 
     @classmethod
@@ -194,26 +215,16 @@ class CoRunning(TrackFormulation):
         return RailState(self.u[..., 0].copy(), self.v[..., 0].copy())
 
     def predict(self, points: ContactPoints) -> FloatArray:
-        return self._prepare(points)[1][..., 0].copy()
+        return self._predicted(points)[1].copy()
 
     def compliance(self, points: ContactPoints) -> FloatArray:
-        return np.diag(self._prepare(points)[2][..., 0].reshape(-1))
+        return self._predicted(points)[2].copy()
 
     def advance(self, points: ContactPoints, forces: FloatArray) -> None:
-        p, u_free, influence = self._prepare(points)
+        self._predicted(points)
         F = self._forces(points, forces)
-        s = self.scheme
-        u_new = u_free + influence * F[..., None]
-        kernels.generalized_alpha_finish(
-            self.u.reshape(-1),
-            self.v.reshape(-1),
-            self.a.reshape(-1),
-            u_new.reshape(-1),
-            self.dt,
-            s.beta,
-            s.gamma,
-        )
-        self._f, self._p = F, p
+        n = len(points)
+        advance_kernel(self.kernel(n), *self._arrays(points), F, np.empty((n, 2)), np.empty((n, 2)))
         self.time += self.dt
         self._step = None
 
@@ -270,33 +281,102 @@ class CoRunning(TrackFormulation):
             raise InputError("forces", F.shape, f"an ({len(points)}, 2) array: (y, z) per point")
         return F.copy()
 
-    def _prepare(self, points: ContactPoints) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """(parameters, load-free end-of-step displacements, end-of-step displacements per unit
-        rail force), all per point and direction; kept for the step."""
+    def _arrays(self, points: ContactPoints) -> PointArrays:
+        return point_arrays(self._rail_names, points)
+
+    def _predicted(self, points: ContactPoints) -> tuple[ContactPoints, FloatArray, FloatArray]:
+        """(points, prediction (n, 2), compliance (2n, 2n)), made once per step."""
         if self._step is not None and self._step[0] is points:
-            return self._step[1], self._step[2], self._step[3]
+            return self._step
         self._check(points)
-        p = self.parameters(points)
-        s = self.scheme
-        m, c, k = self._mck
-        free = np.empty_like(self.u)
-        unit = np.empty_like(self.u)
-        kernels.corunning_prepare(
-            p,
-            self.u,
-            self.v,
-            self.a,
-            self._f,
-            self.dt,
-            s.beta,
-            s.gamma,
-            s.alpha_m,
-            s.alpha_f,
-            m,
-            c,
-            k,
-            free,
-            unit,
-        )
-        self._step = (points, p, free, unit)
-        return p, free, unit
+        self.parameters(points)  # raises, naming a point off its rail's tuned range
+        n = len(points)
+        u, c = np.empty((n, 2)), np.empty((2 * n, 2 * n))
+        status = predict_kernel(self.kernel(n), *self._arrays(points), u, c)
+        assert status == KERNEL_IMPLICIT, status
+        self._step = (points, u, c)
+        return self._step
+
+    # -- compiled step ---------------------------------------------------------------------------
+    def kernel(self, n_points: int = 16) -> CoRunningKernel:
+        if not self._started:
+            self._start(n_points)
+        if n_points != self.n_points:
+            raise InputError(
+                "number of contact points", n_points, f"{self.n_points}, as at the static start"
+            )
+        k = self._kernel
+        if k is None or k.u is not self.u:
+            self._kernel = CoRunningKernel(
+                self._positions, self._rows, self._offsets, self._table_row, self._coefficients,
+                self._p, self.u, self.v, self.a, self._f, np.empty_like(self.u),
+                np.empty_like(self.u), np.zeros(self.n_points, dtype=np.int64),
+            )  # fmt: skip
+        return self._kernel  # type: ignore[return-value]
+
+
+class CoRunningKernel(NamedTuple):
+    """The compiled step's state of :class:`CoRunning`: the tuning table (``positions``,
+    ``rows`` (…, 2, 9), per-rail ``offsets``), ``table_row`` (model rail body → table rail,
+    −1: not tuned), ``scheme`` (dt, β, γ, αm, αf, m, c, k), the chains' parameters ``p`` and
+    states (n, 2, ...), the step's load-free and unit-force responses, scratch."""
+
+    positions: FloatArray
+    rows: FloatArray
+    offsets: NDArray[np.int64]
+    table_row: NDArray[np.int64]
+    scheme: FloatArray
+    p: FloatArray
+    u: FloatArray
+    v: FloatArray
+    a: FloatArray
+    f: FloatArray
+    free: FloatArray
+    unit: FloatArray
+    rail: NDArray[np.int64]
+
+
+@numba.njit(cache=True, nogil=True)
+def corunning_predict(k, body, x, active, u, c):
+    """The compiled contract's prediction (:mod:`turnout.track.base`): every chain, active or
+    not (a chain travels with its pair)."""
+    for i in range(body.size):
+        k.rail[i] = k.table_row[body[i]]
+        if k.rail[i] < 0:
+            return KERNEL_OFF_RAIL
+    if kernels.interpolate_rows(k.rail, x, k.offsets, k.positions, k.rows, k.p) >= 0:
+        return KERNEL_OFF_RAIL
+    s = k.scheme
+    kernels.corunning_prepare(
+        k.p, k.u, k.v, k.a, k.f, s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7], k.free, k.unit
+    )
+    c[:] = 0.0
+    for i in range(body.size):
+        for d in range(2):
+            u[i, d] = k.free[i, d, 0]
+            c[2 * i + d, 2 * i + d] = k.unit[i, d, 0]
+    return KERNEL_IMPLICIT
+
+
+@numba.njit(cache=True, nogil=True)
+def corunning_advance(k, body, x, active, forces, u, v):
+    """The compiled contract's step of the chains (after :func:`corunning_predict`)."""
+    n = body.size
+    u_new = k.free  # the end-of-step displacements, over the load-free ones
+    for i in range(n):
+        for d in range(2):
+            for j in range(3):
+                u_new[i, d, j] += k.unit[i, d, j] * forces[i, d]
+            k.f[i, d] = forces[i, d]
+    s = k.scheme
+    kernels.generalized_alpha_finish(
+        k.u.reshape(-1), k.v.reshape(-1), k.a.reshape(-1), u_new.reshape(-1), s[0], s[1], s[2]
+    )
+    for i in range(n):
+        for d in range(2):
+            u[i, d] = k.u[i, d, 0]
+            v[i, d] = k.v[i, d, 0]
+    return 0
+
+
+register_kernel(CoRunningKernel, corunning_predict, corunning_advance)

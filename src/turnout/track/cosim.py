@@ -84,16 +84,26 @@ reproduce with ``python -m turnout.track.cosim_study`` (or ``python benchmarks/c
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 from types import TracebackType
+from typing import NamedTuple
 
+import numba
 import numpy as np
 from numpy.typing import NDArray
 
 from turnout.errors import InputError
 from turnout.fe.assembly import SystemMatrices, assemble
 from turnout.fe.model import FEModel
-from turnout.track.base import ContactPoints, FloatArray, RailState, TrackFormulation
+from turnout.track.base import (
+    KERNEL_EXPLICIT,
+    ContactPoints,
+    FloatArray,
+    RailState,
+    TrackFormulation,
+    register_kernel,
+)
 from turnout.track.cosim_transport import Channel, InlineChannel, ProcessChannel, TrackServer
 from turnout.track.integrators import GeneralizedAlpha
 from turnout.track.loads import PointMapper
@@ -191,9 +201,51 @@ class FECoSimulation(TrackFormulation):
         cpu = getattr(self.channel, "worker_cpu_s", lambda: None)()
         return 0.0 if cpu is None else float(cpu)
 
+    # -- compiled step ---------------------------------------------------------------------------
+    def kernel(self, n_points: int = 16) -> CoSimulationKernel:
+        """The exchange stays in Python (a pipe to the worker): the compiled step enters it
+        once per step through :func:`cosim_predict` and :func:`cosim_advance`."""
+        _OWNERS[id(self)] = self
+        return CoSimulationKernel(np.array([id(self)], dtype=np.int64))
+
+    def kernel_predict(
+        self, body: NDArray[np.int64], x: FloatArray, active: NDArray[np.bool_], u: FloatArray
+    ) -> None:
+        """:meth:`predict` at the active points into ``u`` (n, 2) (zero elsewhere)."""
+        u[:] = 0.0
+        u[active] = self.predict(self._active_points(body, x, active))
+
+    def kernel_advance(
+        self, body: NDArray[np.int64], x: FloatArray, active: NDArray[np.bool_],
+        forces: FloatArray, u: FloatArray, v: FloatArray,
+    ) -> None:  # fmt: skip
+        """:meth:`advance` under the active points' forces, their rail motion into ``u``, ``v``."""
+        points = self._active_points(body, x, active)
+        self.advance(points, forces[active])
+        state = self.state(points)
+        u[:] = 0.0
+        v[:] = 0.0
+        u[active], v[active] = state.displacement, state.velocity
+
+    def _active_points(
+        self, body: NDArray[np.int64], x: FloatArray, active: NDArray[np.bool_]
+    ) -> ContactPoints:
+        names = self.model.rail_names
+        chosen = np.flatnonzero(active)
+        rails = tuple(names[int(b)] for b in body[chosen])
+        last = self._last
+        if (
+            last is not None
+            and last.points.rails == rails
+            and np.array_equal(last.points.x, x[chosen])
+        ):
+            return last.points  # the points the last exchange was read at
+        return ContactPoints(rails, x[chosen].copy())
+
     # -- life cycle -----------------------------------------------------------------------------
     def close(self) -> None:
         """Stop the track side (the worker process, if any); further calls raise."""
+        _OWNERS.pop(id(self), None)
         self.channel.close()
 
     def __enter__(self) -> FECoSimulation:
@@ -229,6 +281,46 @@ class FECoSimulation(TrackFormulation):
             last = self._last
             assert last is not None
         return last.points, last.u, last.v
+
+
+_OWNERS: weakref.WeakValueDictionary[int, FECoSimulation] = weakref.WeakValueDictionary()
+"""The co-simulations a compiled step may call back, by handle (id)."""
+
+
+class CoSimulationKernel(NamedTuple):
+    """The compiled step's handle of an :class:`FECoSimulation` (:meth:`~FECoSimulation.kernel`)."""
+
+    handle: NDArray[np.int64]
+
+
+def _predict_callback(handle: int, body, x, active, u) -> int:
+    _OWNERS[handle].kernel_predict(body, x, active, u)
+    return KERNEL_EXPLICIT
+
+
+def _advance_callback(handle: int, body, x, active, forces, u, v) -> int:
+    _OWNERS[handle].kernel_advance(body, x, active, forces, u, v)
+    return 0
+
+
+@numba.njit(cache=True)
+def cosim_predict(k, body, x, active, u, c):
+    """The compiled contract's prediction: the last exchanged rail displacement (explicit)."""
+    c[:] = 0.0
+    with numba.objmode(status="int64"):
+        status = _predict_callback(k.handle[0], body, x, active, u)
+    return status
+
+
+@numba.njit(cache=True)
+def cosim_advance(k, body, x, active, forces, u, v):
+    """The compiled contract's step: one exchange with the track side."""
+    with numba.objmode(status="int64"):
+        status = _advance_callback(k.handle[0], body, x, active, forces, u, v)
+    return status
+
+
+register_kernel(CoSimulationKernel, cosim_predict, cosim_advance)
 
 
 @dataclass(frozen=True)

@@ -5,12 +5,16 @@ factorised once per time step size. Each step costs one solve for the load-free 
 the contact forces' influence comes from columns of the inverse effective matrix, solved once
 per rail dof the wheels reach and kept sparse (they decay within a few elements at the time
 steps of vehicle–track simulation), so no second solve is needed after the contact has been
-resolved. The step's vector work (right-hand side, solve, update) runs in compiled loops
-(:mod:`turnout.track.kernels`) on preallocated arrays.
+resolved. The whole step (right-hand side, solve, compliance, update) is compiled
+(:func:`fe_predict`, :func:`fe_advance`: the formulation's kernel in the coupled loop, see
+:mod:`turnout.track.base`); the Python contract calls the same functions.
 """
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
+import numba
 import numpy as np
 from numpy.typing import NDArray
 
@@ -18,70 +22,126 @@ from turnout.fe.assembly import SystemMatrices, assemble
 from turnout.fe.model import FEModel
 from turnout.fe.solvers import DynamicStiffness, factorize_spd
 from turnout.track import kernels
-from turnout.track.base import ContactPoints, FloatArray, RailState, TrackFormulation
+from turnout.track.base import (
+    KERNEL_IMPLICIT,
+    ContactPoints,
+    FloatArray,
+    IntArray,
+    RailState,
+    TrackFormulation,
+    advance_kernel,
+    predict_kernel,
+    register_kernel,
+)
 from turnout.track.integrators import GeneralizedAlpha
 from turnout.track.loads import LoadMap, PointMapper, as_vector, interpolation_matrix
+from turnout.track.points import PointArrays, point_arrays
+from turnout.track.slots import Slots, make_slots, map_slots, slot_loads, slot_motion, slot_outputs
 from turnout.validation import require_positive
 
 _TRUNCATION = 1e-14
 """Entries of an influence column below this fraction of its largest are dropped."""
 
 
-class InfluenceColumns:
-    """Columns of (1 − αf) A⁻¹ for the rail dofs the wheels reach, solved once, kept sparse.
+class FEKernel(NamedTuple):
+    """The compiled step's state of :class:`FEDirect` (views of its arrays).
 
-    With Δt ≈ 1e-5 s the effective matrix is dominated by M/(β Δt²), so the field of a unit
-    load at one rail dof decays by about e^{-17 x/m} along the rail: each column is kept
-    without the entries below 1e-14 of its largest. For the (2n × 4) dofs under the contact
-    points (their *slots*) :meth:`slots` gives the columns concatenated for
-    :func:`~turnout.track.kernels.add_sparse_columns` and the dense block of the inverse
-    between the slots, from which the step compliance follows with the Hermite weights.
+    ``scheme`` holds (dt, β, γ, αm, αf, m, c) (effective matrix m M + c C + (1 − αf) K).
+    Influence column of dof d: ``pool_idx``/``pool_val`` [col_start[d] : col_start[d] +
+    col_len[d]], sorted rows (col_start −1: not made yet, :meth:`FEDirect.prepare`); the
+    slots' block holds the inverse's entries between the slot dofs.
     """
 
-    def __init__(self, solve, n_dofs: int, scale: float) -> None:
-        self._solve = solve
-        self._n = n_dofs
-        self._scale = scale
-        self._columns: dict[int, tuple[NDArray[np.int64], FloatArray]] = {}
-        self._slots: tuple[bytes, tuple] | None = None
+    slots: Slots
+    M: tuple[NDArray, NDArray, NDArray]
+    C: tuple[NDArray, NDArray, NDArray]
+    K: tuple[NDArray, NDArray, NDArray]
+    ldlt: tuple[NDArray, NDArray, NDArray, NDArray, NDArray]
+    scheme: FloatArray
+    u: FloatArray
+    v: FloatArray
+    a: FloatArray
+    f: FloatArray
+    work: FloatArray
+    u_free: FloatArray
+    u_new: FloatArray
+    col_start: IntArray
+    col_len: IntArray
+    pool_idx: IntArray
+    pool_val: FloatArray
 
-    def _ensure(self, dofs: NDArray[np.int64]) -> None:
-        missing = [int(d) for d in np.unique(dofs) if int(d) not in self._columns]
-        if not missing:
-            return
-        E = np.zeros((self._n, len(missing)))
-        E[missing, np.arange(len(missing))] = 1.0
-        Z = self._scale * self._solve(E).reshape(self._n, len(missing))
-        for j, dof in enumerate(missing):
-            column = Z[:, j]
-            keep = np.flatnonzero(np.abs(column) > _TRUNCATION * np.abs(column).max())
-            self._columns[dof] = (keep, column[keep])
 
-    def column(self, dof: int) -> tuple[NDArray[np.int64], FloatArray]:
-        """(row indices, values) of the column of ``dof``."""
-        self._ensure(np.array([dof]))
-        return self._columns[dof]
+@numba.njit(cache=True, nogil=True)
+def _column_value(k, column, dof):
+    """Entry ``dof`` of the influence column ``column`` (0 outside its kept rows)."""
+    start = k.col_start[column]
+    rows = k.pool_idx[start : start + k.col_len[column]]
+    at = np.searchsorted(rows, dof)
+    if at < rows.size and rows[at] == dof:
+        return k.pool_val[start + at]
+    return 0.0
 
-    def slots(self, dofs: NDArray[np.int64]):
-        """(indices, values, offsets, block) for slot dofs ``dofs`` (s,); kept while they stay."""
-        key = dofs.tobytes()
-        if self._slots is not None and self._slots[0] == key:
-            return self._slots[1]
-        self._ensure(dofs)
-        columns = [self._columns[int(d)] for d in dofs]
-        offsets = np.cumsum([0] + [c[0].size for c in columns]).astype(np.int64)
-        block = np.zeros((dofs.size, dofs.size))
-        for b, (keep, values) in enumerate(columns):
-            at = np.minimum(np.searchsorted(keep, dofs), keep.size - 1)
-            block[:, b] = np.where(keep[at] == dofs, values[at], 0.0)
-        data = (
-            np.concatenate([c[0] for c in columns]),
-            np.concatenate([c[1] for c in columns]),
-            offsets,
-            block,
-        )
-        self._slots = (key, data)
-        return data
+
+@numba.njit(cache=True, nogil=True)
+def fe_predict(k, body, x, active, u, c):
+    """The compiled contract's prediction (:mod:`turnout.track.base`) of :class:`FEDirect`."""
+    sl = k.slots
+    status = map_slots(sl, body, x, active, k.col_start)
+    if status < 0:
+        return status
+    slots = sl.counts[1]
+    if status == 1:  # the inverse between the new slots and every slot (symmetric)
+        for s in range(slots):
+            if sl.source[s] < 0:
+                for t in range(slots):
+                    value = _column_value(k, sl.slot_dofs[t], sl.slot_dofs[s])
+                    sl.block[s, t] = value
+                    sl.block[t, s] = value
+    dt, beta, gamma = k.scheme[0], k.scheme[1], k.scheme[2]
+    alpha_m, alpha_f, cm, cc = k.scheme[3], k.scheme[4], k.scheme[5], k.scheme[6]
+    rhs = k.work[3]
+    kernels.generalized_alpha_rhs(
+        k.M, k.C, k.K, k.u, k.v, k.a, k.f, dt, beta, gamma, alpha_m, alpha_f, cm, cc,
+        k.work[0], k.work[1], rhs,
+    )  # fmt: skip
+    perm, lp, Li, Lx, D = k.ldlt
+    kernels.solve_ldlt_vector(perm, lp, Li, Lx, D, rhs, k.work[2], k.u_free)
+    for s in range(slots):
+        sl.prediction[s] = k.u_free[sl.slot_dofs[s]]
+    slot_outputs(sl, u, c)
+    return KERNEL_IMPLICIT
+
+
+@numba.njit(cache=True, nogil=True)
+def fe_advance(k, body, x, active, forces, u, v):
+    """The compiled contract's step (:mod:`turnout.track.base`) of :class:`FEDirect`, after
+    :func:`fe_predict` at the same points."""
+    sl = k.slots
+    dt, beta, gamma, alpha_f = k.scheme[0], k.scheme[1], k.scheme[2], k.scheme[4]
+    slot_loads(sl, forces)
+    k.u_new[:] = k.u_free
+    slots = sl.counts[1]
+    for s in range(slots):
+        coefficient = sl.loads[s]
+        if coefficient == 0.0:
+            continue
+        dof = sl.slot_dofs[s]
+        start = k.col_start[dof]
+        for q in range(start, start + k.col_len[dof]):
+            k.u_new[k.pool_idx[q]] += coefficient * k.pool_val[q]
+    kernels.generalized_alpha_finish(k.u, k.v, k.a, k.u_new, dt, beta, gamma)
+    if alpha_f != 0.0:
+        k.f[:] = 0.0
+        for s in range(slots):
+            k.f[sl.slot_dofs[s]] += sl.loads[s]
+    for s in range(slots):
+        sl.now_u[s] = k.u[sl.slot_dofs[s]]
+        sl.now_v[s] = k.v[sl.slot_dofs[s]]
+    slot_motion(sl, u, v)
+    return 0
+
+
+register_kernel(FEKernel, fe_predict, fe_advance)
 
 
 class FEDirect(TrackFormulation):
@@ -102,7 +162,6 @@ class FEDirect(TrackFormulation):
         self.matrices = matrices or assemble(model)
         self.scheme = scheme or GeneralizedAlpha.newmark()
         m, c, k = self.scheme.coefficients(dt)
-        self._mck = (m, c, k)
         pencil = DynamicStiffness.of(self.matrices.K, self.matrices.M, self.matrices.C)
         factor = pencil.combination(k, m, c)
         self._solve = factor.solve
@@ -116,51 +175,52 @@ class FEDirect(TrackFormulation):
         self._csr = tuple(
             kernels.csr_triple(A) for A in (self.matrices.M, self.matrices.C, self.matrices.K)
         )
+        s = self.scheme
+        self._coefficients = np.array([dt, s.beta, s.gamma, s.alpha_m, s.alpha_f, m, c])
         self._mapper = PointMapper(model)
         n = self.matrices.n_dofs
         self.u = np.zeros(n)
         self.v = np.zeros(n)
         self.a = np.zeros(n)
         self._f = np.zeros(n)  # load vector at the current time (used when αf ≠ 0)
-        self._work = [np.zeros(n) for _ in range(4)]
+        self._work = np.zeros((4, n))
         self._u_free = np.zeros(n)
         self._u_new = np.zeros(n)
-        self._influence = InfluenceColumns(self._solve, n, 1.0 - self.scheme.alpha_f)
-        self._map: tuple[ContactPoints, LoadMap] | None = None
-        self._predicted: ContactPoints | None = None
+        self._col_start = np.full(n, -1, dtype=np.int64)
+        self._col_len = np.zeros(n, dtype=np.int64)
+        self._pool_idx = np.zeros(0, dtype=np.int64)
+        self._pool_val = np.zeros(0)
+        self._pool_used = 0
+        self._kernel: FEKernel | None = None
+        self._step: tuple[ContactPoints, FloatArray, FloatArray] | None = None
 
     # -- contract -------------------------------------------------------------------------------
     def static(self, points: ContactPoints, forces: FloatArray) -> None:
-        self._f = self._load_map(points).scatter(as_vector(forces))
-        self.u = factorize_spd(self.matrices.K).solve(self._f)
-        self.v = np.zeros_like(self.u)
-        self.a = np.zeros_like(self.u)  # equilibrium: M a = f − C v − K u = 0
+        self._f[:] = self.load_map(points).scatter(as_vector(forces))
+        self.u[:] = factorize_spd(self.matrices.K).solve(self._f)
+        self.v[:] = 0.0
+        self.a[:] = 0.0  # equilibrium: M a = f − C v − K u = 0
         self.time = 0.0
-        self._predicted = None
+        self._step = None
 
     def state(self, points: ContactPoints) -> RailState:
-        H = self._load_map(points)
+        H = self.load_map(points)
         return RailState(H.gather(self.u).reshape(-1, 2), H.gather(self.v).reshape(-1, 2))
 
     def predict(self, points: ContactPoints) -> FloatArray:
-        return self._prediction(points).gather(self._u_free).reshape(-1, 2)
+        return self._predicted(points)[1].copy()
 
     def compliance(self, points: ContactPoints) -> FloatArray:
-        H = self._prediction(points)
-        *_, block = self._influence.slots(H.dofs.ravel())
-        W = H.weights
-        n = W.shape[0]
-        return np.einsum("rk,rksl,sl->rs", W, block.reshape(n, 4, n, 4), W)
+        return self._predicted(points)[2].copy()
 
     def advance(self, points: ContactPoints, forces: FloatArray) -> None:
-        H = self._prediction(points)
-        F = as_vector(forces)
-        indices, values, offsets, _ = self._influence.slots(H.dofs.ravel())
-        np.copyto(self._u_new, self._u_free)
-        kernels.add_sparse_columns(
-            self._u_new, indices, values, offsets, (H.weights * F[:, None]).ravel()
-        )
-        self._finish_step(H, F)
+        self._predicted(points)
+        arrays = self._arrays(points)
+        F = np.ascontiguousarray(np.asarray(forces, dtype=float).reshape(-1, 2))
+        n = len(points)
+        advance_kernel(self.kernel(n), *arrays, F, np.empty((n, 2)), np.empty((n, 2)))
+        self.time += self.dt
+        self._step = None
 
     def frequency_response(
         self, points: ContactPoints, frequency_hz: FloatArray
@@ -185,65 +245,104 @@ class FEDirect(TrackFormulation):
         same end-of-step field.
         """
         F = as_vector(forces)
-        rhs = self._known_rhs()
-        H.scatter_into(rhs, F, 1.0 - self.scheme.alpha_f)
-        self._solve_into(rhs, self._u_new)
-        self._finish_step(H, F)
+        s = self.scheme
+        rhs = self._work[3]
+        M, C, K = self._csr
+        kernels.generalized_alpha_rhs(
+            M, C, K, self.u, self.v, self.a, self._f, self.dt, s.beta, s.gamma, s.alpha_m,
+            s.alpha_f, self._coefficients[5], self._coefficients[6], self._work[0],
+            self._work[1], rhs,
+        )  # fmt: skip
+        H.scatter_into(rhs, F, 1.0 - s.alpha_f)
+        kernels.solve_ldlt_vector(*self._ldlt, rhs, self._work[2], self._u_new)
+        kernels.generalized_alpha_finish(
+            self.u, self.v, self.a, self._u_new, self.dt, s.beta, s.gamma
+        )
+        if s.alpha_f != 0.0:
+            self._f[:] = H.scatter(F)
+        self.time += self.dt
+        self._step = None
 
     def load_map(self, points: ContactPoints) -> LoadMap:
         """The compact interpolation of ``points`` on this model (see :meth:`advance_known`)."""
         return self._mapper.map(points)
 
-    # -- internals ------------------------------------------------------------------------------
-    def _load_map(self, points: ContactPoints) -> LoadMap:
-        """H of ``points``, kept while the same points are asked about (a step's predict,
-        compliance, advance and the state read after it share one)."""
-        if self._map is None or self._map[0] is not points:
-            self._map = (points, self._mapper.map(points))
-        return self._map[1]
+    def influence_column(self, dof: int) -> tuple[IntArray, FloatArray]:
+        """(rows, values) of the kept column of (1 − αf) A⁻¹ for ``dof``."""
+        self._ensure_columns(np.array([dof]))
+        start, length = int(self._col_start[dof]), int(self._col_len[dof])
+        return self._pool_idx[start : start + length], self._pool_val[start : start + length]
 
-    def _prediction(self, points: ContactPoints) -> LoadMap:
-        H = self._load_map(points)
-        if self._predicted is not points:
-            self._solve_into(self._known_rhs(), self._u_free)
-            self._predicted = points
-        return H
-
-    def _solve_into(self, rhs: FloatArray, out: FloatArray) -> None:
-        kernels.solve_ldlt_vector(*self._ldlt, rhs, self._work[2], out)
-
-    def _known_rhs(self) -> FloatArray:
-        s = self.scheme
-        m, c, _ = self._mck
-        out = self._work[3]
+    # -- compiled step ---------------------------------------------------------------------------
+    def kernel(self, n_points: int = 16) -> FEKernel:
+        k = self._kernel
+        if k is not None and k.slots.selected.size >= n_points and k.pool_idx is self._pool_idx:
+            return k
+        slots = k.slots if k is not None and k.slots.selected.size >= n_points else None
         M, C, K = self._csr
-        kernels.generalized_alpha_rhs(
-            M,
-            C,
-            K,
-            self.u,
-            self.v,
-            self.a,
-            self._f,
-            self.dt,
-            s.beta,
-            s.gamma,
-            s.alpha_m,
-            s.alpha_f,
-            m,
-            c,
-            self._work[0],
-            self._work[1],
-            out,
-        )
-        return out
+        self._kernel = FEKernel(
+            slots or make_slots(self._mapper.tables, n_points), M, C, K, self._ldlt,
+            self._coefficients, self.u, self.v, self.a, self._f, self._work, self._u_free,
+            self._u_new, self._col_start, self._col_len, self._pool_idx, self._pool_val,
+        )  # fmt: skip
+        return self._kernel
 
-    def _finish_step(self, H: LoadMap, F: FloatArray) -> None:
-        s = self.scheme
-        kernels.generalized_alpha_finish(
-            self.u, self.v, self.a, self._u_new, self.dt, s.beta, s.gamma
-        )
-        if s.alpha_f != 0.0:
-            self._f = H.scatter(F)
-        self.time += self.dt
-        self._predicted = None
+    def prepare(self, body: IntArray, x_min: FloatArray, x_max: FloatArray) -> None:
+        """Influence columns of every rail dof of the elements within the stretches."""
+        tables = self._mapper.tables
+        dofs = []
+        for b, lo, hi in zip(body.tolist(), x_min.tolist(), x_max.tolist(), strict=True):
+            s = tables.s[tables.offsets[b] : tables.offsets[b + 1]]
+            first = max(int(np.searchsorted(s, lo, side="right")) - 1, 0)
+            last = min(int(np.searchsorted(s, hi, side="left")), s.size - 1)
+            nodes = np.arange(tables.offsets[b] + first, tables.offsets[b] + last + 1)
+            dofs.append(tables.dofs[:, nodes].ravel())
+        if dofs:
+            self._ensure_columns(np.concatenate(dofs))
+
+    # -- internals ------------------------------------------------------------------------------
+    def _arrays(self, points: ContactPoints) -> PointArrays:
+        return point_arrays(self.model.rail_names, points)
+
+    def _predicted(self, points: ContactPoints) -> tuple[ContactPoints, FloatArray, FloatArray]:
+        """(points, prediction (n, 2), compliance (2n, 2n)), made once per step."""
+        if self._step is None or self._step[0] is not points:
+            self._ensure_columns(self.load_map(points).dofs.ravel())
+            n = len(points)
+            u, c = np.empty((n, 2)), np.empty((2 * n, 2 * n))
+            status = predict_kernel(self.kernel(n), *self._arrays(points), u, c)
+            assert status == KERNEL_IMPLICIT, status  # the points were mapped and prepared
+            self._step = (points, u, c)
+        return self._step
+
+    def _ensure_columns(self, dofs: IntArray) -> None:
+        """Solve the influence columns of ``dofs`` not made yet and add them to the pool."""
+        missing = np.unique(dofs[self._col_start[dofs] < 0])
+        if missing.size == 0:
+            return
+        n = self.matrices.n_dofs
+        scale = 1.0 - self.scheme.alpha_f
+        for chunk in np.array_split(missing, max(1, missing.size // 64)):
+            E = np.zeros((n, chunk.size))
+            E[chunk, np.arange(chunk.size)] = 1.0
+            Z = scale * self._solve(E).reshape(n, chunk.size)
+            for j, dof in enumerate(chunk.tolist()):
+                column = Z[:, j]
+                keep = np.flatnonzero(np.abs(column) > _TRUNCATION * np.abs(column).max())
+                self._append(dof, keep, column[keep])
+
+    def _append(self, dof: int, rows: IntArray, values: FloatArray) -> None:
+        end = self._pool_used + rows.size
+        if end > self._pool_idx.size:  # grow geometrically; the kernel state is remade
+            size = max(2 * self._pool_idx.size, end, 1 << 16)
+            self._pool_idx = np.concatenate(
+                [self._pool_idx[: self._pool_used], np.zeros(size - self._pool_used, np.int64)]
+            )
+            self._pool_val = np.concatenate(
+                [self._pool_val[: self._pool_used], np.zeros(size - self._pool_used)]
+            )
+        self._pool_idx[self._pool_used : end] = rows
+        self._pool_val[self._pool_used : end] = values
+        self._col_start[dof] = self._pool_used
+        self._col_len[dof] = rows.size
+        self._pool_used = end

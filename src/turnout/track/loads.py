@@ -10,6 +10,7 @@ formulation can tell which rows moved onto another element since the last step.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -62,30 +63,54 @@ class LoadMap:
         )
 
 
-@numba.njit(cache=True)
-def _map_points(rail, x, offsets, s, dofs, active, signs, out_dofs, out_weights):
+class MapperTables(NamedTuple):
+    """The rails' node tables for compiled point mapping (:meth:`PointMapper.tables`):
+    ``offsets`` (n_rails + 1,) into ``s`` (node x [m], per rail increasing), ``dofs`` (2, n, 2)
+    the (translation, rotation) dof of each node per direction (y, z), 0 where constrained,
+    ``active`` (2, n, 2) 1.0 / 0.0 for those, ``signs`` (2, 4) the Hermite slope signs."""
+
+    offsets: NDArray[np.int64]
+    s: NDArray[np.float64]
+    dofs: NDArray[np.int64]
+    active: NDArray[np.float64]
+    signs: NDArray[np.float64]
+
+
+@numba.njit(cache=True, nogil=True)
+def map_point(tables, rail, x, out_dofs, out_weights):
+    """Hermite dofs and weights (2, 4) of the point at ``x`` on rail ``rail`` (directions y,
+    z) into ``out_dofs``, ``out_weights``; returns False if ``x`` lies off the rail."""
+    offsets, s, dofs, active, signs = tables
+    lo, hi = offsets[rail], offsets[rail + 1]
+    if x < s[lo] - 1e-12 or x > s[hi - 1] + 1e-12:
+        return False
+    e = np.searchsorted(s[lo:hi], x, side="right") - 1
+    e = min(max(e, 0), hi - lo - 2)
+    a = lo + e
+    length = s[a + 1] - s[a]
+    t = min(max((x - s[a]) / length, 0.0), 1.0)
+    t2 = t * t
+    t3 = t2 * t
+    h0 = 1.0 - 3.0 * t2 + 2.0 * t3
+    h1 = length * (t - 2.0 * t2 + t3)
+    h2 = 3.0 * t2 - 2.0 * t3
+    h3 = length * (t3 - t2)
+    for d in range(2):
+        for k in range(4):
+            node = a + k // 2
+            c = k % 2
+            out_dofs[d, k] = dofs[d, node, c]
+            weight = h0 if k == 0 else h1 if k == 1 else h2 if k == 2 else h3
+            out_weights[d, k] = weight * signs[d, k] * active[d, node, c]
+    return True
+
+
+@numba.njit(cache=True, nogil=True)
+def _map_points(tables, rail, x, out_dofs, out_weights):
     """Fill (n, 2, 4) dofs and weights; returns the index of a point off its rail, or -1."""
     for i in range(x.size):
-        lo, hi = offsets[rail[i]], offsets[rail[i] + 1]
-        xi = x[i]
-        if xi < s[lo] - 1e-12 or xi > s[hi - 1] + 1e-12:
+        if not map_point(tables, rail[i], x[i], out_dofs[i], out_weights[i]):
             return i
-        e = np.searchsorted(s[lo:hi], xi, side="right") - 1
-        e = min(max(e, 0), hi - lo - 2)
-        a = lo + e
-        length = s[a + 1] - s[a]
-        t = min(max((xi - s[a]) / length, 0.0), 1.0)
-        t2 = t * t
-        t3 = t2 * t
-        h = (1.0 - 3.0 * t2 + 2.0 * t3, length * (t - 2.0 * t2 + t3), 3.0 * t2 - 2.0 * t3)
-        h3 = length * (t3 - t2)
-        for d in range(2):
-            for k in range(4):
-                node = a + k // 2
-                c = k % 2
-                out_dofs[i, d, k] = dofs[d, node, c]
-                weight = h3 if k == 3 else h[k]
-                out_weights[i, d, k] = weight * signs[d, k] * active[d, node, c]
     return -1
 
 
@@ -109,9 +134,13 @@ class PointMapper:
                 for t, r, _ in (DIRECTIONS["y"], DIRECTIONS["z"])
             ]
         )
-        self._dofs = np.ascontiguousarray(np.where(table >= 0, table, 0))
-        self._active = np.ascontiguousarray((table >= 0).astype(float))
-        self._signs = np.array([[1.0, s, 1.0, s] for _, _, s in (DIRECTIONS["y"], DIRECTIONS["z"])])
+        self.tables = MapperTables(
+            self._offsets,
+            np.ascontiguousarray(self._s, dtype=float),
+            np.ascontiguousarray(np.where(table >= 0, table, 0)),
+            np.ascontiguousarray((table >= 0).astype(float)),
+            np.array([[1.0, s, 1.0, s] for _, _, s in (DIRECTIONS["y"], DIRECTIONS["z"])]),
+        )
 
     def map(self, points: ContactPoints) -> LoadMap:
         """H of ``points``: rows (y₀, z₀, y₁, z₁, …)."""
@@ -124,17 +153,7 @@ class PointMapper:
             raise
         dofs = np.empty((n, 2, 4), dtype=np.int64)
         weights = np.empty((n, 2, 4))
-        off = _map_points(
-            rail,
-            points.x,
-            self._offsets,
-            self._s,
-            self._dofs,
-            self._active,
-            self._signs,
-            dofs,
-            weights,
-        )
+        off = _map_points(self.tables, rail, points.x, dofs, weights)
         if off >= 0:
             lo, hi = self._offsets[rail[off]], self._offsets[rail[off] + 1]
             raise InputError(

@@ -12,7 +12,9 @@ the points stay on their elements: :mod:`turnout.track.slots`).
 from __future__ import annotations
 
 from pathlib import Path
+from typing import NamedTuple
 
+import numba
 import numpy as np
 import scipy.linalg as sla
 from numpy.typing import NDArray
@@ -20,10 +22,30 @@ from numpy.typing import NDArray
 from turnout.fe.assembly import SystemMatrices, assemble
 from turnout.fe.model import FEModel
 from turnout.track import kernels
-from turnout.track.base import ContactPoints, FloatArray, RailState, TrackFormulation
+from turnout.track.base import (
+    KERNEL_IMPLICIT,
+    ContactPoints,
+    FloatArray,
+    RailState,
+    TrackFormulation,
+    advance_kernel,
+    predict_kernel,
+    register_kernel,
+)
 from turnout.track.damping import ModalDampingLaw
 from turnout.track.loads import LoadMap, PointMapper, as_vector
-from turnout.track.slots import SlotTable, hermite_rows, weighted_pair
+from turnout.track.points import PointArrays, point_arrays
+from turnout.track.slots import (
+    ModalTable,
+    Slots,
+    make_modal_table,
+    make_slots,
+    map_slots,
+    refresh_modal,
+    slot_loads,
+    slot_motion,
+    slot_outputs,
+)
 from turnout.validation import require_positive
 
 
@@ -82,10 +104,7 @@ class ModalSuperposition(TrackFormulation):
                 g1[:, 1],
             )
         )
-        c0 = self._coefficients[6]
-        self._start_slots(
-            SlotTable(self.shapes, np.arange(self.shapes.shape[0]), weighted_pair(c0))
-        )
+        self._start_slots(self.shapes, np.arange(self.shapes.shape[0]), self._coefficients[6])
 
     def _retain_modes(
         self,
@@ -113,15 +132,22 @@ class ModalSuperposition(TrackFormulation):
             self.shapes = np.ascontiguousarray(shapes[:, keep])
         return matrices
 
-    def _start_slots(self, slots: SlotTable) -> None:
-        """The per-step state of the compiled pass: slot table, prediction, the step's points."""
+    def _start_slots(self, table: NDArray, row_of: NDArray[np.int64], weights: NDArray) -> None:
+        """The slot state of the compiled step over ``table`` (module docstring)."""
         self._mapper = PointMapper(self.model)
-        self._map: tuple[ContactPoints, LoadMap] | None = None
-        self._slots = slots
-        self._slot_prediction = np.zeros(0)
-        self._prediction_valid = False
-        self._slotted: ContactPoints | None = None
-        self._now: tuple[ContactPoints, FloatArray, FloatArray] | None = None
+        self._slot_source = (table, row_of, np.ascontiguousarray(weights))
+        self._slots: tuple[Slots, ModalTable] | None = None
+        self._kernel: ModalKernel | None = None
+        self._step: tuple[ContactPoints, FloatArray, FloatArray] | None = None
+
+    def _slots_for(self, n_points: int) -> tuple[Slots, ModalTable]:
+        if self._slots is None or self._slots[0].selected.size < n_points:
+            self._slots = (
+                make_slots(self._mapper.tables, n_points),
+                make_modal_table(*self._slot_source, n_points),
+            )
+            self._kernel = None
+        return self._slots
 
     @property
     def n_modes(self) -> int:
@@ -134,27 +160,13 @@ class ModalSuperposition(TrackFormulation):
         return self._at[1]
 
     def _load_map(self, points: ContactPoints) -> LoadMap:
-        if self._map is None or self._map[0] is not points:
-            self._map = (points, self._mapper.map(points))
-        return self._map[1]
+        return self._mapper.map(points)
 
-    def _slot_map(self, points: ContactPoints) -> LoadMap:
-        """H of ``points`` with the slots made and their load-free prediction current."""
-        H = self._load_map(points)
-        if self._slotted is points and self._prediction_valid:
-            return H
-        self._slotted = points
-        if self._slots.update(H.dofs.ravel()) or not self._prediction_valid:
-            self._slot_prediction = np.zeros(H.dofs.size)
-            self._predict_slots()
-            self._prediction_valid = True
-        return H
-
-    def _predict_slots(self) -> None:
-        p00, p01, _, _, h0, *_ = self._coefficients
-        kernels.modal_slot_values(
-            self._slots.columns, self.q, self.qd, self._f, p00, p01, h0, self._slot_prediction
-        )
+    def _invalidate(self) -> None:
+        """After a change of the modal state outside the compiled step (a static start)."""
+        if self._slots is not None:
+            self._slots[0].counts[2] = 0
+        self._step = None
 
     def frequency_response(
         self, points: ContactPoints, frequency_hz: FloatArray
@@ -169,20 +181,13 @@ class ModalSuperposition(TrackFormulation):
         return out
 
     def static(self, points: ContactPoints, forces: FloatArray) -> None:
-        self._f = self._shapes_at(points).T @ as_vector(forces)
-        self.q = self._f / self.omega**2
-        self.qd = np.zeros_like(self.q)
+        self._f[:] = self._shapes_at(points).T @ as_vector(forces)
+        self.q[:] = self._f / self.omega**2
+        self.qd[:] = 0.0
         self.time = 0.0
-        self._prediction_valid = False
-        self._now = None
+        self._invalidate()
 
     def state(self, points: ContactPoints) -> RailState:
-        now = self._now
-        if now is not None and now[0] is points:  # the step's own points: from its pass
-            W = self._load_map(points).weights
-            return RailState(
-                hermite_rows(now[1], W).reshape(-1, 2), hermite_rows(now[2], W).reshape(-1, 2)
-            )
         return self._state_at(points)
 
     def _state_at(self, points: ContactPoints) -> RailState:
@@ -190,26 +195,94 @@ class ModalSuperposition(TrackFormulation):
         return RailState((S @ self.q).reshape(-1, 2), (S @ self.qd).reshape(-1, 2))
 
     def predict(self, points: ContactPoints) -> FloatArray:
-        H = self._slot_map(points)
-        return hermite_rows(self._slot_prediction, H.weights).reshape(-1, 2)
+        return self._predicted(points)[1].copy()
 
     def compliance(self, points: ContactPoints) -> FloatArray:
-        return self._slots.compliance(self._slot_map(points).weights)
+        return self._predicted(points)[2].copy()
 
     def advance(self, points: ContactPoints, forces: FloatArray) -> None:
-        H = self._slot_map(points)
-        g = (H.weights * as_vector(forces)[:, None]).ravel()
-        now = (points, np.empty(g.size), np.empty(g.size))
-        kernels.modal_advance(  # type: ignore[call-arg]
-            self._slots.columns,
-            g,
-            *self._coefficients,
-            self.q,
-            self.qd,
-            self._f,
-            self._slot_prediction,
-            now[1],
-            now[2],
-        )
-        self._now = now
+        self._predicted(points)
+        F = np.ascontiguousarray(np.asarray(forces, dtype=float).reshape(-1, 2))
+        n = len(points)
+        kernel = self.kernel(n)
+        advance_kernel(kernel, *self._arrays(points), F, np.empty((n, 2)), np.empty((n, 2)))
         self.time += self.dt
+        self._step = None
+
+    # -- compiled step ---------------------------------------------------------------------------
+    def kernel(self, n_points: int = 16) -> ModalKernel:
+        slots, table = self._slots_for(n_points)
+        if self._kernel is None:
+            self._kernel = ModalKernel(slots, table, self.q, self.qd, self._f, *self._coefficients)
+        return self._kernel
+
+    def _arrays(self, points: ContactPoints) -> PointArrays:
+        return point_arrays(self.model.rail_names, points)
+
+    def _predicted(self, points: ContactPoints) -> tuple[ContactPoints, FloatArray, FloatArray]:
+        if self._step is None or self._step[0] is not points:
+            n = len(points)
+            u, c = np.empty((n, 2)), np.empty((2 * n, 2 * n))
+            status = predict_kernel(self.kernel(n), *self._arrays(points), u, c)
+            if status < 0:
+                self._mapper.map(points)  # raises, naming the point off its rail
+                raise ValueError("a contact slot has a dof outside the modal table")
+            self._step = (points, u, c)
+        return self._step
+
+
+class ModalKernel(NamedTuple):
+    """The compiled step's state of :class:`ModalSuperposition`: its slots, the modal
+    coordinates, velocities and forces, and the exact step's coefficients (Φ₀₀, Φ₀₁, Φ₁₀, Φ₁₁,
+    Γ₀ − Γ₁ (two), Γ₁ (two))."""
+
+    slots: Slots
+    table: ModalTable
+    q: FloatArray
+    qd: FloatArray
+    f: FloatArray
+    p00: FloatArray
+    p01: FloatArray
+    p10: FloatArray
+    p11: FloatArray
+    h0: FloatArray
+    h1: FloatArray
+    c0: FloatArray
+    c1: FloatArray
+
+
+@numba.njit(cache=True, nogil=True)
+def modal_predict(k, body, x, active, u, c):
+    """The compiled contract's prediction (:mod:`turnout.track.base`) of the real modes."""
+    sl = k.slots
+    status = map_slots(sl, body, x, active, k.table.row_of)
+    if status < 0:
+        return status
+    if status == 1:
+        refresh_modal(sl, k.table)
+    ns = sl.counts[1]
+    if sl.counts[2] == 0:
+        kernels.modal_slot_values(
+            k.table.columns, k.q, k.qd, k.f, k.p00, k.p01, k.h0, sl.prediction[:ns]
+        )
+        sl.counts[2] = 1
+    slot_outputs(sl, u, c)
+    return KERNEL_IMPLICIT
+
+
+@numba.njit(cache=True, nogil=True)
+def modal_advance(k, body, x, active, forces, u, v):
+    """The compiled contract's step of the real modes (after :func:`modal_predict`)."""
+    sl = k.slots
+    ns = sl.counts[1]
+    slot_loads(sl, forces)
+    kernels.modal_advance(
+        k.table.columns, sl.loads[:ns], k.p00, k.p01, k.p10, k.p11, k.h0, k.h1, k.c0, k.c1, k.q,
+        k.qd, k.f, sl.prediction[:ns], sl.now_u[:ns], sl.now_v[:ns],
+    )  # fmt: skip
+    sl.counts[2] = 1  # the next step's load-free prediction at these slots
+    slot_motion(sl, u, v)
+    return 0
+
+
+register_kernel(ModalKernel, modal_predict, modal_advance)

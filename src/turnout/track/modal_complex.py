@@ -35,7 +35,9 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
+import numba
 import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
@@ -47,11 +49,25 @@ from turnout.fe.assembly import SystemMatrices, assemble
 from turnout.fe.dofs import RY, RZ, UY, UZ
 from turnout.fe.model import FEModel
 from turnout.track import kernels
-from turnout.track.base import ContactPoints, FloatArray, RailState
+from turnout.track.base import (
+    KERNEL_IMPLICIT,
+    ContactPoints,
+    FloatArray,
+    RailState,
+    register_kernel,
+)
 from turnout.track.damping import ModalDampingLaw
 from turnout.track.loads import as_vector
 from turnout.track.modal import ModalSuperposition
-from turnout.track.slots import SlotTable, weighted_pair
+from turnout.track.slots import (
+    ModalTable,
+    Slots,
+    map_slots,
+    refresh_modal,
+    slot_loads,
+    slot_motion,
+    slot_outputs,
+)
 from turnout.validation import require_positive
 
 ComplexArray = NDArray[np.complex128]
@@ -293,9 +309,13 @@ class ComplexModalSuperposition(ModalSuperposition):
         self._beta = np.zeros(k, dtype=complex)  # w_j ψ_jᵀ Φᵀ f at the current time
         self._gathered: tuple[ContactPoints, ComplexArray] | None = None
         self._at = None  # the inherited real-shape gather (_shapes_at), for diagnostics
-        self._step = (self._e, self._g0 - self._g1, self._g1, self.weights.astype(float))
-        g1w = np.ascontiguousarray(self._g1w)
-        self._start_slots(SlotTable(self._P, self._rail_row, weighted_pair(g1w)))
+        self._step_coefficients = (
+            self._e,
+            self._g0 - self._g1,
+            self._g1,
+            self.weights.astype(float),
+        )
+        self._start_slots(self._P, self._rail_row, self._g1w)
 
     @property
     def n_complex_modes(self) -> int:
@@ -350,11 +370,12 @@ class ComplexModalSuperposition(ModalSuperposition):
         return out
 
     def static(self, points: ContactPoints, forces: FloatArray) -> None:
-        self._beta = self.weights * _load_product(self.modal_shapes_at(points), as_vector(forces))
-        self.y = -self._beta / self.eigenvalues
+        self._beta[:] = self.weights * _load_product(
+            self.modal_shapes_at(points), as_vector(forces)
+        )
+        self.y[:] = -self._beta / self.eigenvalues
         self.time = 0.0
-        self._prediction_valid = False
-        self._now = None
+        self._invalidate()
 
     def _state_at(self, points: ContactPoints) -> RailState:
         S = self.modal_shapes_at(points)
@@ -362,26 +383,62 @@ class ComplexModalSuperposition(ModalSuperposition):
         v = _real_product(S, self.eigenvalues * self.y)
         return RailState(u.reshape(-1, 2), v.reshape(-1, 2))
 
-    def _predict_slots(self) -> None:
-        e, h, _, _ = self._step
-        kernels.complex_slot_values(
-            self._slots.columns, self.y, self._beta, e, h, self._slot_prediction
-        )
+    def kernel(self, n_points: int = 16) -> ComplexModalKernel:  # type: ignore[override]
+        slots, table = self._slots_for(n_points)
+        if self._kernel is None:
+            e, h, c, weights = self._step_coefficients
+            self._kernel = ComplexModalKernel(  # type: ignore[assignment]
+                slots, table, self.y, self._beta, e, h, c, weights, self.eigenvalues
+            )
+        return self._kernel  # type: ignore[return-value]
 
-    def advance(self, points: ContactPoints, forces: FloatArray) -> None:
-        H = self._slot_map(points)
-        g = (H.weights * as_vector(forces)[:, None]).ravel()
-        now = (points, np.empty(g.size), np.empty(g.size))
-        kernels.complex_advance(
-            self._slots.columns,
-            g,
-            *self._step,
-            self.eigenvalues,
-            self.y,
-            self._beta,
-            self._slot_prediction,
-            now[1],
-            now[2],
-        )
-        self._now = now
-        self.time += self.dt
+
+class ComplexModalKernel(NamedTuple):
+    """The compiled step's state of :class:`ComplexModalSuperposition`: its slots, the complex
+    coordinates y and loads β, and the exact step's coefficients (e^{λΔt}, the two load
+    factors, the weights w, λ)."""
+
+    slots: Slots
+    table: ModalTable
+    y: ComplexArray
+    beta: ComplexArray
+    e: ComplexArray
+    h: ComplexArray
+    c: ComplexArray
+    weights: FloatArray
+    lam: ComplexArray
+
+
+@numba.njit(cache=True, nogil=True)
+def complex_predict(k, body, x, active, u, c):
+    """The compiled contract's prediction (:mod:`turnout.track.base`) of the complex modes."""
+    sl = k.slots
+    status = map_slots(sl, body, x, active, k.table.row_of)
+    if status < 0:
+        return status
+    if status == 1:
+        refresh_modal(sl, k.table)
+    ns = sl.counts[1]
+    if sl.counts[2] == 0:
+        kernels.complex_slot_values(k.table.columns, k.y, k.beta, k.e, k.h, sl.prediction[:ns])
+        sl.counts[2] = 1
+    slot_outputs(sl, u, c)
+    return KERNEL_IMPLICIT
+
+
+@numba.njit(cache=True, nogil=True)
+def complex_advance(k, body, x, active, forces, u, v):
+    """The compiled contract's step of the complex modes (after :func:`complex_predict`)."""
+    sl = k.slots
+    ns = sl.counts[1]
+    slot_loads(sl, forces)
+    kernels.complex_advance(
+        k.table.columns, sl.loads[:ns], k.e, k.h, k.c, k.weights, k.lam, k.y, k.beta,
+        sl.prediction[:ns], sl.now_u[:ns], sl.now_v[:ns],
+    )  # fmt: skip
+    sl.counts[2] = 1
+    slot_motion(sl, u, v)
+    return 0
+
+
+register_kernel(ComplexModalKernel, complex_predict, complex_advance)
