@@ -691,6 +691,7 @@ class Loop:
         rec = _recording(n // self.every + 1, self.state)
         record(self.state, rec)  # the static start
         st, lk, track = self.state, self.kernel, self.track
+        run_steps(lk, st, rec, track.kernel(self.n_pairs), 0)  # compiled (or loaded) untimed
         cpu = time.process_time()
         worker = track.worker_cpu_s()
         complete = False
