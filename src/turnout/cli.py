@@ -236,11 +236,13 @@ def receptance(
     from turnout.results import receptance_dataset, write_dataset
     from turnout.track.frequency import formulation_receptance
     from turnout.track.registry import options_type
+    from turnout.validation import require_choice
 
     if not at and not node:
         raise typer.BadParameter(
             "give at least one --at RAIL:X or --node NAME_OR_ID", param_hint="'--at'"
         )
+    require_choice("--formulation", formulation, _FREQUENCY_FORMULATIONS)
     frequencies = frequency_grid(fmin, fmax, n)
     loaded = cs.load(model, set_)
     points = collect_points(loaded.model, at or [], node or [], direction.value)
