@@ -30,7 +30,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 import numba
@@ -169,10 +169,16 @@ class LoopState(NamedTuple):
 
 
 class Recording(NamedTuple):
-    """Preallocated record rows (``filled`` [0] of them filled)."""
+    """What a run records, row by row (``filled`` [0] rows of the preallocated ones filled).
 
-    time: FloatArray
-    x_front: FloatArray
+    Per wheel (axle 1 left, axle 1 right, …): ``Q``, ``Y`` [N], per contact candidate (tread,
+    flange) ``normal`` [N], ``contact_y`` [m], ``creepage`` (ξx, ξy, spin), ``rail_u`` (y, z)
+    [m] under the wheel's dominant pair, ``body`` its rail body (index into the route's
+    bodies); per wheel and slot ``pair_Q``, ``pair_Y`` [N]; per pair ``pair_body`` (−1: none).
+    """
+
+    time_s: FloatArray
+    x_front_m: FloatArray
     wheel_x: FloatArray
     Q: FloatArray
     Y: FloatArray
@@ -362,10 +368,10 @@ def step(lk, st, track):
 def record(st, rec):
     """Append the current state to ``rec``."""
     i = rec.filled[0]
-    if i >= rec.time.size:
+    if i >= rec.time_s.size:
         return
-    rec.time[i] = st.clock[0]
-    rec.x_front[i] = st.clock[1]
+    rec.time_s[i] = st.clock[0]
+    rec.x_front_m[i] = st.clock[1]
     for w in range(st.wheel_x.size):
         d = st.dominant[w]
         rec.wheel_x[i, w] = st.wheel_x[w]
@@ -406,45 +412,35 @@ assert C_SPIN == C_XIX + 2 and T_MZ == T_FY + 4  # the record's and the totals' 
 # -- Python driver ----------------------------------------------------------------------------
 @dataclass
 class Record:
-    """What a run recorded: arrays over the recorded steps (time first), and the run's facts.
+    """What a run recorded: its :class:`Recording` (``arrays``, whose fields read as the
+    record's own: ``record.Q``), the route's body ``names`` the indices refer to, and the
+    run's facts."""
 
-    Per wheel (axle 1 left, axle 1 right, …): ``Q``, ``Y`` [N], per contact candidate (tread,
-    flange) ``normal`` [N], ``contact_y`` [m], ``creepage`` (ξx, ξy, spin), ``rail_u`` (y, z)
-    [m] under the wheel's dominant pair, ``body`` its rail body; per wheel and slot
-    ``pair_Q``, ``pair_Y`` [N] and ``pair_body`` (−1: none); ``names`` the route's bodies.
-    """
-
-    time_s: FloatArray
-    x_front_m: FloatArray
-    wheel_x: FloatArray
-    Q: FloatArray
-    Y: FloatArray
-    normal: FloatArray
-    contact_y: FloatArray
-    creepage: FloatArray
-    rail_u: FloatArray
-    q: FloatArray
-    body: IntArray
-    pair_Q: FloatArray
-    pair_Y: FloatArray
-    pair_body: IntArray
+    arrays: Recording
     names: tuple[str, ...]
     cpu_s: float = 0.0
     complete: bool = False
     steps_done: int = 0
     contact_iterations: int = 0
     outside_table: int = 0
-    extra: dict[str, Any] = field(default_factory=dict)
+
+    def __getattr__(self, name: str) -> Any:
+        if name == "arrays":  # not set yet (copy, pickle)
+            raise AttributeError(name)
+        return getattr(self.arrays, name)
 
     @property
     def rails(self) -> list[tuple[str, ...]]:
         """The rail body under each wheel's dominant pair, per record."""
-        return [tuple(self.names[int(b)] for b in row) for row in self.body]
+        return [tuple(self.names[int(b)] for b in row) for row in self.arrays.body]
 
     @property
     def pair_rails(self) -> list[tuple[str, ...]]:
         """The body of each pair ("" where empty), per record."""
-        return [tuple(self.names[int(b)] if b >= 0 else "" for b in row) for row in self.pair_body]
+        return [
+            tuple(self.names[int(b)] if b >= 0 else "" for b in row)
+            for row in self.arrays.pair_body
+        ]
 
 
 class Loop:
@@ -737,16 +733,11 @@ def _record(
     rec: Recording, names: tuple[str, ...], cpu_s: float, complete: bool, st: LoopState
 ) -> Record:
     n = int(rec.filled[0])
+    arrays = Recording._make([*(a[:n].copy() for a in rec[:-1]), np.array([n])])
     return Record(
-        time_s=rec.time[:n].copy(), x_front_m=rec.x_front[:n].copy(),
-        wheel_x=rec.wheel_x[:n].copy(), Q=rec.Q[:n].copy(), Y=rec.Y[:n].copy(),
-        normal=rec.normal[:n].copy(), contact_y=rec.contact_y[:n].copy(),
-        creepage=rec.creepage[:n].copy(), rail_u=rec.rail_u[:n].copy(), q=rec.q[:n].copy(),
-        body=rec.body[:n].copy(), pair_Q=rec.pair_Q[:n].copy(), pair_Y=rec.pair_Y[:n].copy(),
-        pair_body=rec.pair_body[:n].copy(), names=names, cpu_s=cpu_s, complete=complete,
-        steps_done=int(st.counters[STEPS]), contact_iterations=int(st.counters[ITERATIONS]),
-        outside_table=int(st.counters[OUTSIDE]),
+        arrays, names, cpu_s, complete, steps_done=int(st.counters[STEPS]),
+        contact_iterations=int(st.counters[ITERATIONS]), outside_table=int(st.counters[OUTSIDE]),
     )  # fmt: skip
 
 
-__all__ = ["Loop", "Record", "run_steps", "step"]
+__all__ = ["Loop", "Record", "Recording", "run_steps", "step"]

@@ -195,16 +195,21 @@ def track_advance(kernel, body, x, active, forces, u, v):
     raise NotImplementedError("compiled only: called from a numba function")
 
 
+def is_kernel_state(numba_type: Any, state: type) -> bool:
+    """Whether ``numba_type`` (a type numba infers) is that of a kernel state of class ``state``
+    (for ``@overload`` typers dispatching on it, as :func:`register_kernel` does)."""
+    return isinstance(numba_type, types.BaseNamedTuple) and (
+        getattr(numba_type, "instance_class", None) is state
+    )
+
+
 def register_kernel(state: type, predict: Callable[..., Any], advance: Callable[..., Any]) -> None:
     """Make the compiled ``predict`` and ``advance`` (numba functions with the signatures of
     :func:`track_predict` and :func:`track_advance`) the implementation for kernel states of
     the NamedTuple class ``state``."""
 
     def matches(kernel: Any) -> bool:
-        return (
-            isinstance(kernel, types.BaseNamedTuple)
-            and getattr(kernel, "instance_class", None) is state
-        )
+        return is_kernel_state(kernel, state)
 
     @overload(track_predict, jit_options={"nogil": True})
     def _predict(kernel, body, x, active, u, c):

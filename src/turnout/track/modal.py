@@ -12,11 +12,12 @@ the points stay on their elements: :mod:`turnout.track.slots`).
 from __future__ import annotations
 
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numba
 import numpy as np
 import scipy.linalg as sla
+from numba.extending import overload
 from numpy.typing import NDArray
 
 from turnout.fe.assembly import SystemMatrices, assemble
@@ -29,6 +30,7 @@ from turnout.track.base import (
     RailState,
     TrackFormulation,
     advance_kernel,
+    is_kernel_state,
     predict_kernel,
     register_kernel,
 )
@@ -251,20 +253,32 @@ class ModalKernel(NamedTuple):
     c1: FloatArray
 
 
+# -- the compiled step of both modal formulations ---------------------------------------------
+def slot_values(k, out):
+    """Compiled: the load-free prediction at the slots into ``out`` (per kernel state type,
+    :func:`register_modal`)."""
+    raise NotImplementedError("compiled only")
+
+
+def slot_step(k, loads, out, now_u, now_v):
+    """Compiled: advance the modal state under the slots' ``loads``; ``out`` the next step's
+    load-free prediction, ``now_u``, ``now_v`` the motion at the slots (per kernel state)."""
+    raise NotImplementedError("compiled only")
+
+
 @numba.njit(cache=True, nogil=True)
 def modal_predict(k, body, x, active, u, c):
-    """The compiled contract's prediction (:mod:`turnout.track.base`) of the real modes."""
+    """The compiled contract's prediction (:mod:`turnout.track.base`) of a modal kernel: its
+    slots (:func:`~turnout.track.slots.map_slots`, the table's columns refreshed where they
+    changed), the prediction at them (kept from the last step unless they changed)."""
     sl = k.slots
     status = map_slots(sl, body, x, active, k.table.row_of)
     if status < 0:
         return status
     if status == 1:
         refresh_modal(sl, k.table)
-    ns = sl.counts[1]
     if sl.counts[2] == 0:
-        kernels.modal_slot_values(
-            k.table.columns, k.q, k.qd, k.f, k.p00, k.p01, k.h0, sl.prediction[:ns]
-        )
+        slot_values(k, sl.prediction[: sl.counts[1]])
         sl.counts[2] = 1
     slot_outputs(sl, u, c)
     return KERNEL_IMPLICIT
@@ -272,17 +286,47 @@ def modal_predict(k, body, x, active, u, c):
 
 @numba.njit(cache=True, nogil=True)
 def modal_advance(k, body, x, active, forces, u, v):
-    """The compiled contract's step of the real modes (after :func:`modal_predict`)."""
+    """The compiled contract's step of a modal kernel (after :func:`modal_predict`)."""
     sl = k.slots
     ns = sl.counts[1]
     slot_loads(sl, forces)
-    kernels.modal_advance(
-        k.table.columns, sl.loads[:ns], k.p00, k.p01, k.p10, k.p11, k.h0, k.h1, k.c0, k.c1, k.q,
-        k.qd, k.f, sl.prediction[:ns], sl.now_u[:ns], sl.now_v[:ns],
-    )  # fmt: skip
+    slot_step(k, sl.loads[:ns], sl.prediction[:ns], sl.now_u[:ns], sl.now_v[:ns])
     sl.counts[2] = 1  # the next step's load-free prediction at these slots
     slot_motion(sl, u, v)
     return 0
 
 
-register_kernel(ModalKernel, modal_predict, modal_advance)
+def register_modal(state: type, values: Any, step: Any) -> None:
+    """The compiled step for kernel states of class ``state`` (with fields ``slots`` and
+    ``table``): :func:`modal_predict` and :func:`modal_advance` with ``values`` and ``step``
+    (numba functions with the signatures of :func:`slot_values` and :func:`slot_step`)."""
+
+    @overload(slot_values, jit_options={"nogil": True})
+    def _values(k, out):
+        if is_kernel_state(k, state):
+            return lambda k, out: values(k, out)
+        return None
+
+    @overload(slot_step, jit_options={"nogil": True})
+    def _step(k, loads, out, now_u, now_v):
+        if is_kernel_state(k, state):
+            return lambda k, loads, out, now_u, now_v: step(k, loads, out, now_u, now_v)
+        return None
+
+    register_kernel(state, modal_predict, modal_advance)
+
+
+@numba.njit(cache=True, nogil=True)
+def _real_values(k, out):
+    kernels.modal_slot_values(k.table.columns, k.q, k.qd, k.f, k.p00, k.p01, k.h0, out)
+
+
+@numba.njit(cache=True, nogil=True)
+def _real_step(k, loads, out, now_u, now_v):
+    kernels.modal_advance(
+        k.table.columns, loads, k.p00, k.p01, k.p10, k.p11, k.h0, k.h1, k.c0, k.c1, k.q, k.qd,
+        k.f, out, now_u, now_v,
+    )  # fmt: skip
+
+
+register_modal(ModalKernel, _real_values, _real_step)

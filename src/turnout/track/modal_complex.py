@@ -49,25 +49,11 @@ from turnout.fe.assembly import SystemMatrices, assemble
 from turnout.fe.dofs import RY, RZ, UY, UZ
 from turnout.fe.model import FEModel
 from turnout.track import kernels
-from turnout.track.base import (
-    KERNEL_IMPLICIT,
-    ContactPoints,
-    FloatArray,
-    RailState,
-    register_kernel,
-)
+from turnout.track.base import ContactPoints, FloatArray, RailState
 from turnout.track.damping import ModalDampingLaw
 from turnout.track.loads import as_vector
-from turnout.track.modal import ModalSuperposition
-from turnout.track.slots import (
-    ModalTable,
-    Slots,
-    map_slots,
-    refresh_modal,
-    slot_loads,
-    slot_motion,
-    slot_outputs,
-)
+from turnout.track.modal import ModalSuperposition, register_modal
+from turnout.track.slots import ModalTable, Slots
 from turnout.validation import require_positive
 
 ComplexArray = NDArray[np.complex128]
@@ -410,35 +396,15 @@ class ComplexModalKernel(NamedTuple):
 
 
 @numba.njit(cache=True, nogil=True)
-def complex_predict(k, body, x, active, u, c):
-    """The compiled contract's prediction (:mod:`turnout.track.base`) of the complex modes."""
-    sl = k.slots
-    status = map_slots(sl, body, x, active, k.table.row_of)
-    if status < 0:
-        return status
-    if status == 1:
-        refresh_modal(sl, k.table)
-    ns = sl.counts[1]
-    if sl.counts[2] == 0:
-        kernels.complex_slot_values(k.table.columns, k.y, k.beta, k.e, k.h, sl.prediction[:ns])
-        sl.counts[2] = 1
-    slot_outputs(sl, u, c)
-    return KERNEL_IMPLICIT
+def _complex_values(k, out):
+    kernels.complex_slot_values(k.table.columns, k.y, k.beta, k.e, k.h, out)
 
 
 @numba.njit(cache=True, nogil=True)
-def complex_advance(k, body, x, active, forces, u, v):
-    """The compiled contract's step of the complex modes (after :func:`complex_predict`)."""
-    sl = k.slots
-    ns = sl.counts[1]
-    slot_loads(sl, forces)
+def _complex_step(k, loads, out, now_u, now_v):
     kernels.complex_advance(
-        k.table.columns, sl.loads[:ns], k.e, k.h, k.c, k.weights, k.lam, k.y, k.beta,
-        sl.prediction[:ns], sl.now_u[:ns], sl.now_v[:ns],
-    )  # fmt: skip
-    sl.counts[2] = 1
-    slot_motion(sl, u, v)
-    return 0
+        k.table.columns, loads, k.e, k.h, k.c, k.weights, k.lam, k.y, k.beta, out, now_u, now_v
+    )
 
 
-register_kernel(ComplexModalKernel, complex_predict, complex_advance)
+register_modal(ComplexModalKernel, _complex_values, _complex_step)
