@@ -8,9 +8,12 @@ from typing import Any
 
 import numpy as np
 import pytest
+from typer.main import get_command
 from typer.testing import CliRunner
 
 from turnout.cli import app
+from turnout.cli_support import option_error
+from turnout.errors import DeckError, InputError
 from turnout.results import read_receptance
 from turnout.results.netcdf import read_dataset
 
@@ -320,3 +323,21 @@ def test_formulation_receptance_and_its_difference_to_fe(tmp_path: Path) -> None
     assert errors["fe"] == 0.0 and 0.0 < errors["corunning"] < 6.0
     names = {Path(p).name for p in compared["files"]}
     assert {"compare_receptance_left_rail_6.png", "damping_law.png"} <= names
+
+
+def test_an_api_error_names_the_commands_option() -> None:
+    command = get_command(app).get_command(None, "moving-load")
+    named = {
+        "speed_kmh": "--speed-kmh",  # the flag of the keyword
+        "load_kN": "--load-kN",
+        "axles": "--axles",  # the option's name
+        "--dt": "--dt",  # named so already
+        "wheelbase": "wheelbase",  # no option takes it
+    }
+    for parameter, expected in named.items():
+        error = InputError(parameter, 0, "something else")
+        renamed = option_error(error, command)
+        assert renamed.parameter == expected and str(renamed).startswith(f"{expected} = 0 ")
+        assert (renamed is error) == (parameter == expected)
+    deck = DeckError("deck.inp", 3, "no such keyword")
+    assert option_error(deck, command) is deck

@@ -30,6 +30,7 @@ downwards. SI units throughout.
 from importlib.metadata import PackageNotFoundError, version
 from typing import TYPE_CHECKING
 
+from turnout import api as _api
 from turnout import jit_cache as _jit_cache
 
 _jit_cache.ensure_consistent()  # before any compiled function is loaded from numba's cache
@@ -43,12 +44,9 @@ except PackageNotFoundError:  # running from a source tree without installation
 _EXPORTS = {
     "load_case": "turnout.simulation.case",
     "Case": "turnout.simulation.case",
-    "Simulation": "turnout.api.simulation",
-    "Result": "turnout.api.result",
-    "Study": "turnout.api.study",
-    "StudyResult": "turnout.api.study",
     "FORMULATIONS": "turnout.track.registry",
     "load_model": "turnout.model",
+    "model_info": "turnout.model",
     "assemble": "turnout.fe.assembly",
     "point_map": "turnout.fe.interpolation",
     "stiffness_along": "turnout.analysis.static",
@@ -58,8 +56,7 @@ _EXPORTS = {
     "node_point": "turnout.analysis.points",
     "eigenmodes_below": "turnout.analysis.modal",
     "count_eigenvalues_below": "turnout.analysis.modal",
-    "analyse": "turnout.api.analyses",
-    "compare_receptance": "turnout.api.analyses",
+    **_api.NAMES,  # Simulation, Result, Study, …, the analyses as files
 }
 
 __all__ = [
@@ -71,14 +68,21 @@ __all__ = [
     "StudyResult",
     "__version__",
     "analyse",
+    "analyse_modes",
+    "analyse_moving_load",
+    "analyse_receptance",
+    "analyse_stiffness",
     "assemble",
     "compare_receptance",
     "count_eigenvalues_below",
     "eigenmodes_below",
+    "export_model",
     "frequency_grid",
     "load_case",
     "load_model",
+    "model_info",
     "node_point",
+    "plot_model",
     "point_map",
     "receptance",
     "receptance_at",
@@ -90,13 +94,21 @@ if TYPE_CHECKING:  # the names as a type checker sees them (at run time: __getat
     from turnout.analysis.points import node_point, receptance_at
     from turnout.analysis.receptance import frequency_grid, receptance
     from turnout.analysis.static import stiffness_along
-    from turnout.api.analyses import analyse, compare_receptance
+    from turnout.api.analyses import (
+        analyse,
+        analyse_modes,
+        analyse_receptance,
+        analyse_stiffness,
+        compare_receptance,
+    )
+    from turnout.api.model import export_model, plot_model
+    from turnout.api.moving_load import analyse_moving_load
     from turnout.api.result import Result
     from turnout.api.simulation import Simulation
     from turnout.api.study import Study, StudyResult
     from turnout.fe.assembly import assemble
     from turnout.fe.interpolation import point_map
-    from turnout.model import load_model
+    from turnout.model import load_model, model_info
     from turnout.simulation.case import Case, load_case
     from turnout.track.registry import FORMULATIONS
 

@@ -5,6 +5,11 @@ file; an Abaqus .inp deck), repeated ``--set KEY=VALUE`` design overrides and ``
 figures as one JSON object on stdout, nothing else there). Bad input ends with one line
 ``error: ...`` on stderr and exit code 2. ``model export`` writes a model as an Abaqus deck or a
 VTU file for ParaView, ``model plot`` draws its top view (the paper's Figure A1).
+
+Each command parses its options, makes one call into the package (:mod:`turnout.api`,
+:func:`turnout.model.model_info`) and prints what it returns: a table, or its ``summary()``
+with ``--json``. An :class:`~turnout.errors.InputError` of the call names the command's option
+where one takes the parameter (``speed_kmh`` → ``--speed-kmh``).
 """
 
 from __future__ import annotations
@@ -80,6 +85,16 @@ class _Group(TyperGroup):
             _fail(str(error), 1)
         sys.exit(result if isinstance(result, int) else 0)
 
+    def invoke(self, ctx: Any) -> Any:
+        try:
+            return super().invoke(ctx)
+        except InputError as error:
+            name = ctx.invoked_subcommand
+            renamed = cs.option_error(error, self.get_command(ctx, name) if name else None)
+            if renamed is error:
+                raise
+            raise renamed from error
+
 
 app = typer.Typer(
     cls=_Group,
@@ -89,20 +104,12 @@ app = typer.Typer(
     rich_markup_mode=None,  # help texts carry units in brackets, [m/N], not markup
     help="Railway track dynamics: FE track models, stiffness, receptance and eigenmodes.",
 )
-model_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None, help="Inspect FE models.")
+model_app = typer.Typer(
+    cls=_Group, no_args_is_help=True, rich_markup_mode=None, help="Inspect FE models."
+)
 app.add_typer(model_app, name="model")
 register_simulation(app)
 register_cache(app)
-
-
-class ExportFormat(StrEnum):
-    """File format of ``model export``: an Abaqus input deck or a VTU file (ParaView)."""
-
-    abaqus = "abaqus"
-    vtk = "vtk"
-
-
-EXPORT_SUFFIXES = {".inp": ExportFormat.abaqus, ".vtu": ExportFormat.vtk}
 
 
 class Direction(StrEnum):
@@ -148,9 +155,6 @@ OptionOption = Annotated[
 ]
 
 
-_NAMES = {"z": "vertical", "y": "lateral"}
-
-
 def _mn(value: float) -> str:
     return f"{value / 1e6:.1f} MN/m"
 
@@ -165,36 +169,19 @@ def stiffness(
     out: OutOption = Path("results"),
 ) -> None:
     """Point stiffness [N/m] of a rail above every rail pad and at every mid-span."""
-    from turnout.analysis.points import default_rail
-    from turnout.analysis.static import stiffness_along
-    from turnout.plots import plot_stiffness, save_png
-    from turnout.results import stiffness_dataset, write_dataset
+    from turnout.api.analyses import analyse_stiffness
 
-    loaded = cs.load(model, set_)
-    rail = rail or default_rail(loaded.model)
-    ts = stiffness_along(loaded.model, loaded.matrices, rail, direction=direction.value)
-    stem = f"stiffness_{rail}_{direction.value}"
-    files = [
-        write_dataset(
-            stiffness_dataset(ts), cs.output_path(out, stem, ".nc"), loaded.attrs("stiffness")
-        ),
-        save_png(plot_stiffness(ts), cs.output_path(out, stem, ".png")),
-    ]
-    k = ts.stiffness_N_per_m
+    done = analyse_stiffness(
+        model, overrides=cs.overrides(set_), rail=rail, direction=direction.value, out=out
+    )
     if json_:
-        cs.emit_json(
-            {
-                "rail": rail,
-                "direction": direction.value,
-                "position_m": ts.position_m.round(9),  # mesh coordinates to the nanometre
-                "stiffness_N_per_m": k,
-                "files": files,
-            }
-        )
+        cs.emit_json(done.summary())
         return
-    rows = [("rail", f"{rail} ({direction.value})"), ("positions", k.size)]
+    ts = done.stiffness
+    k = ts.stiffness_N_per_m
+    rows = [("rail", f"{ts.rail} ({ts.direction})"), ("positions", k.size)]
     rows += [("minimum", _mn(k.min())), ("mean", _mn(k.mean())), ("maximum", _mn(k.max()))]
-    cs.print_table("Track stiffness", rows, files)
+    cs.print_table("Track stiffness", rows, done.files)
 
 
 @app.command()
@@ -228,68 +215,28 @@ def receptance(
     ] = 2000.0,
 ) -> None:
     """Point (and transfer) receptance [m/N] of rail points over a frequency range."""
-    from turnout.analysis.points import collect_points
-    from turnout.analysis.receptance import frequency_grid
-    from turnout.analysis.receptance import receptance as compute
-    from turnout.plots import plot_receptance, save_png
-    from turnout.progress import reporting
-    from turnout.results import receptance_dataset, write_dataset
-    from turnout.track.frequency import formulation_receptance
-    from turnout.track.registry import options_type
-    from turnout.validation import require_choice
+    from turnout.api.analyses import analyse_receptance
 
-    if not at and not node:
-        raise typer.BadParameter(
-            "give at least one --at RAIL:X or --node NAME_OR_ID", param_hint="'--at'"
-        )
-    require_choice("--formulation", formulation, _FREQUENCY_FORMULATIONS)
-    frequencies = frequency_grid(fmin, fmax, n)
-    loaded = cs.load(model, set_)
-    points = collect_points(loaded.model, at or [], node or [], direction.value)
-    if formulation == "fe":
-        with reporting(cs.progress(json_), "receptance") as progress:
-            rec = compute(
-                loaded.matrices,
-                [p.mapping(loaded.model) for p in points],
-                frequencies,
-                labels=[p.label for p in points],
-                progress=progress,
-            )
-    else:
-        takes_cutoff = "modal_cutoff_hz" in options_type(formulation).names()
-        options = {"modal_cutoff_hz": modal_cutoff_hz} if takes_cutoff else {}
-        rec = formulation_receptance(
-            loaded.model, points, frequencies, formulation, options, matrices=loaded.matrices
-        )
-    stem = "receptance_" + points[0].label.replace(":", "_")
-    stem += f"_{len(points)}points" if len(points) > 1 else ""
-    stem += "" if formulation == "fe" else f"_{formulation}"
-    attrs = {
-        **loaded.attrs("receptance"),
-        "points": [p.as_dict() for p in points],
-        "formulation": formulation,
-    }
-    title = f"{_NAMES[direction.value]} receptance"
-    files = [
-        write_dataset(receptance_dataset(rec), cs.output_path(out, stem, ".nc"), attrs),
-        save_png(plot_receptance(rec, title=title), cs.output_path(out, stem, ".png")),
-    ]
+    done = analyse_receptance(
+        model,
+        at=at or [],
+        nodes=node or [],
+        overrides=cs.overrides(set_),
+        direction=direction.value,
+        fmin_hz=fmin,
+        fmax_hz=fmax,
+        n=n,
+        formulation=formulation,
+        modal_cutoff_hz=modal_cutoff_hz,
+        out=out,
+        progress=cs.progress(json_),
+    )
     if json_:
-        data: dict[str, Any] = {
-            "frequency_hz": rec.frequency_hz,
-            "amplitude_m_per_N": rec.amplitude_m_per_N[:, 0, 0],
-            "phase_deg": rec.phase_deg[:, 0, 0],
-        }
-        if len(points) > 1:
-            data["points"] = [p.label for p in points]
-        cs.emit_json({**data, "files": files})
+        cs.emit_json(done.summary())
         return
-    from turnout.api.analyses import point_figures
-
     rows: list[tuple[str, Any]] = [("frequencies", f"{fmin:g}–{fmax:g} Hz, {n} log spaced")]
-    for index in range(len(points)):
-        rows.append((points[index].label, cs.describe_point(point_figures(rec, index), fmin)))
-    cs.print_table("Receptance", rows, files)
+    rows += [(f["label"], cs.describe_point(f, fmin)) for f in done.figures()]
+    cs.print_table("Receptance", rows, done.files)
 
 
 @app.command("compare-receptance")
@@ -360,61 +307,28 @@ def moving_load(
 ) -> None:
     """Constant wheel loads moving along the straight (through) route: rail displacement under
     each wheel and the formulation's CPU seconds per simulated second."""
-    from turnout.plots import save_png
-    from turnout.plots.moving_load import plot_moving_load
-    from turnout.progress import reporting
-    from turnout.results.netcdf import moving_load_dataset, write_dataset
-    from turnout.track.moving_load import (
-        MANCHESTER_AXLES_M,
-        moving_load_track,
-        route_for,
-        run_moving_loads,
-    )
-    from turnout.validation import require_choice, require_positive
+    from turnout.api.moving_load import analyse_moving_load
 
-    require_choice("--axles", axles, ("vehicle", "single"))
-    speed = require_positive("--speed-kmh", speed_kmh) / 3.6
-    require_positive("--load-kN", load_kn)
-    require_positive("--distance-m", distance)
-    offsets = MANCHESTER_AXLES_M if axles == "vehicle" else (0.0,)
-    loaded = cs.load(model, set_)
-    route = route_for(loaded.model)
-    x_min = min(
-        float(loaded.model.coords[loaded.model.rail(r).nodes, 0].min()) for r in route.rails
+    done = analyse_moving_load(
+        model,
+        overrides=cs.overrides(set_),
+        formulation=formulation,
+        speed_kmh=speed_kmh,
+        load_kN=load_kn,
+        axles=axles,
+        dt=dt,
+        distance_m=distance,
+        start_m=start,
+        options=cs.options(option),
+        out=out,
+        progress=cs.progress(json_),
     )
-    x0 = x_min + offsets[-1] + 1.0 if start is None else start
-    track = moving_load_track(
-        formulation, loaded.model, dt, route, cs.options(option), matrices=loaded.matrices
-    )
-    steps = max(round(distance / (speed * dt)), 1)
-    try:
-        with reporting(cs.progress(json_), "moving load") as progress:
-            run = run_moving_loads(
-                track, route, start_x_m=x0, speed_m_per_s=speed, wheel_load_N=1e3 * load_kn,
-                steps=steps, axles=offsets, progress=progress,
-            )  # fmt: skip
-    finally:
-        track.close()
-    stem = f"moving_load_{formulation}"
-    attrs = {**loaded.attrs("moving-load"), "formulation": formulation, "speed_kmh": speed_kmh,
-             "load_kN": load_kn, "dt_s": dt}  # fmt: skip
-    title = f"{formulation}: {speed_kmh:g} km/h, {load_kn:g} kN per wheel"
-    files = [
-        write_dataset(moving_load_dataset(run), cs.output_path(out, stem, ".nc"), attrs),
-        save_png(plot_moving_load(run, title=title), cs.output_path(out, stem, ".png")),
-    ]
-    summary = {
-        "formulation": formulation,
-        "steps": steps,
-        "max_deflection_m": float(run.displacement_m[:, :, 1].max()),
-        "cpu_s_per_simulated_s": run.cpu_s_per_simulated_s,
-        "files": files,
-    }
+    summary = done.summary()
     if json_:
         cs.emit_json(summary)
         return
     rows = [(k, v) for k, v in summary.items() if k != "files"]
-    cs.print_table("Moving load", rows, files)
+    cs.print_table("Moving load", rows, done.files)
 
 
 @app.command()
@@ -436,37 +350,27 @@ def modes(
     out: OutOption = Path("results"),
 ) -> None:
     """Eigenfrequencies [Hz] of the undamped track below --fmax (or only their number)."""
-    from turnout.analysis import modal  # lazily: the CLI works while modal is being changed
-    from turnout.api.analyses import compute_modes
-    from turnout.validation import require_positive, require_positive_int
+    from turnout.api.analyses import analyse_modes
 
-    require_positive("fmax", fmax)
-    loaded = cs.load(model, set_)
-    K, M = loaded.matrices.K, loaded.matrices.M
-    if count_only:
-        count = modal.count_eigenvalues_below(K, M, fmax)
-        if json_:
-            cs.emit_json({"n_modes": count})
-        else:
-            cs.print_table("Eigenmodes", [(f"modes below {fmax:g} Hz", count)])
-        return
-    if vtk:
-        require_positive_int("max-vtk-modes", max_vtk_modes)
-    result, path = compute_modes(loaded, fmax, cache_dir, out, cs.progress(json_))
-    files = [path]
-    if vtk:
-        from turnout.results.vtk import write_modes_vtk
-
-        vtu = cs.output_path(out, "modes", ".vtu")
-        files.append(write_modes_vtk(loaded.model, result, vtu, max_modes=max_vtk_modes))
-    f = result.frequencies_hz
+    done = analyse_modes(
+        model,
+        overrides=cs.overrides(set_),
+        fmax_hz=fmax,
+        count_only=count_only,
+        cache_dir=cache_dir,
+        vtk=vtk,
+        max_vtk_modes=max_vtk_modes,
+        out=out,
+        progress=cs.progress(json_),
+    )
     if json_:
-        cs.emit_json({"n_modes": int(f.size), "frequencies_hz": f, "files": files})
+        cs.emit_json(done.summary())
         return
-    rows: list[tuple[str, Any]] = [(f"modes below {fmax:g} Hz", f.size)]
-    if f.size:
+    rows: list[tuple[str, Any]] = [(f"modes below {fmax:g} Hz", done.n_modes)]
+    if done.modes is not None and done.modes.n_modes:
+        f = done.modes.frequencies_hz
         rows.append(("lowest, highest", f"{f.min():.2f} Hz, {f.max():.2f} Hz"))
-    cs.print_table("Eigenmodes", rows, files)
+    cs.print_table("Eigenmodes", rows, done.files)
 
 
 @model_app.command("info")
@@ -474,17 +378,18 @@ def model_info(
     model: ModelOption = "plain-line", set_: SetOption = None, json_: JsonOption = False
 ) -> None:
     """Size and make-up of a model: nodes, elements by type, active dofs, rails, length."""
-    from turnout.analysis.points import model_info as info_of
+    from turnout.model import model_info as info_of
 
-    built, _ = cs.build(model, set_)
-    info = info_of(built)
+    info = info_of(model, cs.overrides(set_))
     if json_:
-        cs.emit_json(info)
+        cs.emit_json(info.as_dict())
         return
-    rows: list[tuple[str, Any]] = [(key, info[key]) for key in ("model", "nodes", "active_dofs")]
-    rows += [(f"elements: {kind}", count) for kind, count in info["elements"].items()]
-    rows += [("rails", ", ".join(info["rails"])), ("length", f"{info['length_m']:.3f} m")]
-    rows += [(f"node {name}", node) for name, node in info["named_nodes"].items()]
+    rows: list[tuple[str, Any]] = [
+        ("model", info.model), ("nodes", info.nodes), ("active_dofs", info.active_dofs)
+    ]  # fmt: skip
+    rows += [(f"elements: {kind}", count) for kind, count in info.elements.items()]
+    rows += [("rails", ", ".join(info.rails)), ("length", f"{info.length_m:.3f} m")]
+    rows += [(f"node {name}", node) for name, node in info.named_nodes.items()]
     cs.print_table("Model", rows)
 
 
@@ -500,7 +405,7 @@ def model_export(
     set_: SetOption = None,
     json_: JsonOption = False,
     format_: Annotated[
-        ExportFormat | None,
+        str | None,
         typer.Option(
             "--format",
             help="abaqus (input deck) or vtk (VTU for ParaView); default from the suffix of -o.",
@@ -508,33 +413,10 @@ def model_export(
     ] = None,
 ) -> None:
     """Write the model as an Abaqus input deck or a VTU file (beams, bushings, node ids)."""
-    if format_ is None:
-        if output.suffix.lower() not in EXPORT_SUFFIXES:
-            raise InputError("--format", None, "abaqus or vtk (the suffix of -o is neither)")
-        format_ = EXPORT_SUFFIXES[output.suffix.lower()]
-    built, _ = cs.build(model, set_)
-    if format_ is ExportFormat.abaqus:
-        from turnout.fe.abaqus import write_deck  # lazily: the deck writer may be absent
+    from turnout.api.model import export_model
 
-        path = Path(write_deck(built, output))
-    else:
-        from turnout.results.vtk import write_model_vtk
-
-        path = write_model_vtk(built, output)
-    if json_:
-        cs.emit_json(
-            {
-                "model": built.name,
-                "format": format_.value,
-                "nodes": built.n_nodes,
-                "active_dofs": built.dofs.n_dofs,
-                "files": [path],
-            }
-        )
-        return
-    rows: list[tuple[str, Any]] = [("model", built.name), ("format", format_.value)]
-    rows += [("nodes", built.n_nodes), ("active_dofs", built.dofs.n_dofs)]
-    cs.print_table("Model export", rows, [path])
+    done = export_model(model, output, overrides=cs.overrides(set_), format=format_)
+    _print_model_file("Model export", done.summary(), json_)
 
 
 @model_app.command("plot")
@@ -556,16 +438,19 @@ def model_plot(
     ] = None,
 ) -> None:
     """Top view of the model: rails (named, one colour each), sleepers and named nodes."""
-    from turnout.plots import save_png
-    from turnout.plots.layout import plot_layout
+    from turnout.api.model import plot_model
 
-    built, _ = cs.build(model, set_)
     panels = [cs.parse_panel(text) for text in panel] if panel else "auto"
-    path = save_png(plot_layout(built, panels=panels), output)
+    done = plot_model(model, output, overrides=cs.overrides(set_), panels=panels)
+    _print_model_file("Model plot", done.summary(), json_)
+
+
+def _print_model_file(title: str, summary: dict[str, Any], json_: bool) -> None:
     if json_:
-        cs.emit_json({"model": built.name, "files": [path]})
+        cs.emit_json(summary)
         return
-    cs.print_table("Model plot", [("model", built.name)], [path])
+    rows = [(k, v) for k, v in summary.items() if k != "files"]
+    cs.print_table(title, rows, [Path(p) for p in summary["files"]])
 
 
 @app.command()

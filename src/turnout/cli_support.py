@@ -13,12 +13,9 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from turnout.api.analyses import Loaded
+from turnout.api.analyses import jsonable
 from turnout.errors import InputError
-from turnout.fe.model import FEModel
-from turnout.model import load_model, parse_override
+from turnout.model import parse_override
 from turnout.progress import ProgressArgument
 
 
@@ -37,18 +34,6 @@ def options(settings: Sequence[str] | None) -> dict[str, Any]:
             raise InputError("--option", text, "NAME=VALUE, e.g. modal_cutoff_hz=750") from None
         out[key] = value
     return out
-
-
-def build(spec: str, settings: Sequence[str] | None) -> tuple[FEModel, dict[str, Any]]:
-    """The model ``spec`` (generator name, .toml design, .inp deck) built with ``--set
-    KEY=VALUE`` overrides, and the overrides; the string goes to :func:`load_model` as given."""
-    given = overrides(settings)
-    return load_model(spec, given), given
-
-
-def load(spec: str, settings: Sequence[str] | None) -> Loaded:
-    """Build the model ``spec`` with ``--set KEY=VALUE`` overrides and assemble it."""
-    return Loaded.of(spec, overrides(settings))
 
 
 def names(text: str, parameter: str = "--formulations") -> list[str]:
@@ -96,12 +81,6 @@ def describe_point(figures: Mapping[str, Any], fmin_hz: float) -> str:
     return text
 
 
-def output_path(out: Path, stem: str, suffix: str) -> Path:
-    """``out/stem.suffix`` with characters awkward in file names replaced."""
-    safe = "".join(c if c.isalnum() or c in "-_." else "_" for c in stem)
-    return out / f"{safe}{suffix}"
-
-
 def progress(json_output: bool) -> ProgressArgument:
     """The commands' progress: reported on stderr (a bar on a terminal, lines with the time
     left otherwise: :mod:`turnout.progress`), not with --json (stdout is for the JSON and
@@ -109,30 +88,27 @@ def progress(json_output: bool) -> ProgressArgument:
     return None if json_output else True
 
 
-def jsonable(value: Any) -> Any:
-    """``value`` with numpy types made plain and non-finite floats made null (strict JSON)."""
-    if isinstance(value, Mapping):
-        return {str(k): jsonable(v) for k, v in value.items()}
-    if isinstance(value, np.ndarray):
-        return jsonable(value.tolist())
-    if isinstance(value, list | tuple):
-        return [jsonable(v) for v in value]
-    if isinstance(value, Path):
-        return str(value)
-    if isinstance(value, bool | np.bool_):
-        return bool(value)
-    if isinstance(value, np.integer):
-        return int(value)
-    if isinstance(value, float | np.floating):
-        number = float(value)
-        return number if math.isfinite(number) else None
-    return value
-
-
 def emit_json(data: Mapping[str, Any]) -> None:
     """Print ``data`` as one JSON object on one line of stdout."""
     sys.stdout.write(json.dumps(jsonable(data), allow_nan=False) + "\n")
     sys.stdout.flush()
+
+
+def option_error(error: InputError, command: Any) -> InputError:
+    """``error`` with its parameter named as the option of ``command`` (a click command) that
+    takes it: the option's name (``rail`` → ``--rail``) or its flag (``speed_kmh`` →
+    ``--speed-kmh``); ``error`` itself where no option takes it."""
+    if type(error) is not InputError or command is None:  # subclasses word their own message
+        return error
+    wanted = {error.parameter, "--" + error.parameter.replace("_", "-")}
+    for param in getattr(command, "params", ()):
+        flags = [flag for flag in getattr(param, "opts", ()) if flag.startswith("--")]
+        if not flags or not (param.name in wanted or wanted & set(flags)):
+            continue
+        if flags[0] == error.parameter:
+            return error
+        return InputError(flags[0], error.value, error.allowed)
+    return error
 
 
 def one_line(message: str) -> str:

@@ -95,15 +95,15 @@ def node_point(
 
 
 def collect_points(
-    model: FEModel, at: Sequence[str], nodes: Sequence[str], direction: str
+    model: FEModel, at: Sequence[str], nodes: Sequence[str | int], direction: str
 ) -> list[RailPoint]:
     """Points from ``RAIL:X`` texts and node names or ids, in that order, all distinct."""
-    points = [rail_point(model, text, direction, "--at") for text in at]
-    points += [node_point(model, node, direction, "--node") for node in nodes]
+    points = [rail_point(model, text, direction, "at") for text in at]
+    points += [node_point(model, node, direction, "node") for node in nodes]
     labels = [p.label for p in points]
     for label in labels:
         if labels.count(label) > 1:
-            raise InputError("--at", label, "distinct points (this one is given twice)")
+            raise InputError("points", label, "distinct points (this one is given twice)")
     return points
 
 
@@ -113,12 +113,6 @@ def default_rail(model: FEModel) -> str:
         if name in model.rail_names:
             return name
     return model.rail_names[0]
-
-
-def track_length(model: FEModel) -> float:
-    """Extent of the rails along the track [m]."""
-    xs = np.concatenate([rail_positions(model, model.rail(name)) for name in model.rail_names])
-    return float(xs.max() - xs.min())
 
 
 def mid_length_positions(model: FEModel, rail: str) -> tuple[float, float]:
@@ -145,20 +139,6 @@ def reference_points(model: FEModel, direction: str) -> dict[str, RailPoint]:
     return {
         "above_sleeper": RailPoint(rail, above, direction),
         "mid_span": RailPoint(rail, between, direction),
-    }
-
-
-def model_info(model: FEModel) -> dict[str, Any]:
-    """Key figures of a model: nodes, elements by kind, active dofs, rails, length [m], named
-    nodes (what ``turnout model info`` prints)."""
-    return {
-        "model": model.name,
-        "nodes": model.n_nodes,
-        "elements": model.element_counts(),
-        "active_dofs": model.dofs.n_dofs,
-        "rails": list(model.rail_names),
-        "length_m": track_length(model),
-        "named_nodes": {name: int(node) for name, node in model.named_nodes.items()},
     }
 
 

@@ -4,8 +4,13 @@
 * :mod:`turnout.api.result`: :class:`Result`, its outcome (peaks, figures, file);
 * :mod:`turnout.api.study`: :class:`Study`, independent runs side by side (serial or Dask),
   and :class:`StudyResult`, their report;
-* :mod:`turnout.api.analyses`: the track-only analyses as files (:func:`analyse`,
-  :func:`compare_receptance`).
+* :mod:`turnout.api.analyses`: the track-only analyses as files (:func:`analyse_stiffness`,
+  :func:`analyse_receptance`, :func:`analyse_modes`, :func:`analyse`,
+  :func:`compare_receptance`);
+* :mod:`turnout.api.moving_load`: prescribed wheel loads moving along a track formulation, as
+  files (:func:`analyse_moving_load`);
+* :mod:`turnout.api.model`: a model as an Abaqus deck, a VTU file or its top view
+  (:func:`export_model`, :func:`plot_model`).
 
 The command line (:mod:`turnout.cli`) is a shell around these. The names load on first use.
 """
@@ -15,23 +20,30 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-_NAMES = {
+NAMES = {
     "Simulation": "turnout.api.simulation",
     "Result": "turnout.api.result",
     "Study": "turnout.api.study",
     "StudyResult": "turnout.api.study",
     "analyse": "turnout.api.analyses",
+    "analyse_stiffness": "turnout.api.analyses",
+    "analyse_receptance": "turnout.api.analyses",
+    "analyse_modes": "turnout.api.analyses",
     "compare_receptance": "turnout.api.analyses",
+    "analyse_moving_load": "turnout.api.moving_load",
+    "export_model": "turnout.api.model",
+    "plot_model": "turnout.api.model",
 }
+"""Each name of the API → the module defining it (``turnout`` offers them all, too)."""
 
-__all__ = sorted(_NAMES)
+__all__ = sorted(NAMES)
 
 
 def __getattr__(name: str) -> Any:
-    if name in _NAMES:
-        return getattr(importlib.import_module(_NAMES[name]), name)
+    if name in NAMES:
+        return getattr(importlib.import_module(NAMES[name]), name)
     raise AttributeError(f"module 'turnout.api' has no attribute {name!r}")
 
 
 def __dir__() -> list[str]:
-    return sorted([*globals(), *_NAMES])
+    return sorted([*globals(), *NAMES])

@@ -84,6 +84,16 @@ def load_model(spec: str = "plain-line", overrides: Mapping[str, Any] | None = N
     return GENERATORS[name].build(design)
 
 
+def as_model(spec: str | FEModel, overrides: Mapping[str, Any] | None = None) -> FEModel:
+    """``spec`` built by :func:`load_model` with ``overrides``, or ``spec`` itself where it is a
+    model already built (which takes no overrides)."""
+    if isinstance(spec, FEModel):
+        if overrides:
+            raise InputError("overrides", dict(overrides), "none for a model already built")
+        return spec
+    return load_model(spec, overrides)
+
+
 def parse_override(text: str) -> tuple[str, Any]:
     """``key=value`` with a TOML value (``length=120``, ``end_treatment="clamped"``)."""
     key, sep, value = text.partition("=")
