@@ -44,6 +44,7 @@ from turnout.track.slots import (
     make_slots,
     map_slots,
     refresh_modal,
+    slot_columns,
     slot_loads,
     slot_motion,
     slot_outputs,
@@ -318,14 +319,16 @@ def register_modal(state: type, values: Any, step: Any) -> None:
 
 @numba.njit(cache=True, nogil=True)
 def _real_values(k, out):
-    kernels.modal_slot_values(k.table.columns, k.q, k.qd, k.f, k.p00, k.p01, k.h0, out)
+    columns = slot_columns(k.table, out.size)
+    kernels.modal_slot_values(columns, k.q, k.qd, k.f, k.p00, k.p01, k.h0, out)
 
 
 @numba.njit(cache=True, nogil=True)
 def _real_step(k, loads, out, now_u, now_v):
+    columns = slot_columns(k.table, loads.size)
     kernels.modal_advance(
-        k.table.columns, loads, k.p00, k.p01, k.p10, k.p11, k.h0, k.h1, k.c0, k.c1, k.q, k.qd,
-        k.f, out, now_u, now_v,
+        columns, loads, k.p00, k.p01, k.p10, k.p11, k.h0, k.h1, k.c0, k.c1, k.q, k.qd, k.f, out,
+        now_u, now_v,
     )  # fmt: skip
 
 

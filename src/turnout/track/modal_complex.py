@@ -53,7 +53,7 @@ from turnout.track.base import ContactPoints, FloatArray, RailState
 from turnout.track.damping import ModalDampingLaw
 from turnout.track.loads import as_vector
 from turnout.track.modal import ModalSuperposition, register_modal
-from turnout.track.slots import ModalTable, Slots
+from turnout.track.slots import ModalTable, Slots, slot_columns
 from turnout.validation import require_positive
 
 ComplexArray = NDArray[np.complex128]
@@ -397,13 +397,24 @@ class ComplexModalKernel(NamedTuple):
 
 @numba.njit(cache=True, nogil=True)
 def _complex_values(k, out):
-    kernels.complex_slot_values(k.table.columns, k.y, k.beta, k.e, k.h, out)
+    kernels.complex_slot_values(slot_columns(k.table, out.size), k.y, k.beta, k.e, k.h, out)
 
 
 @numba.njit(cache=True, nogil=True)
 def _complex_step(k, loads, out, now_u, now_v):
     kernels.complex_advance(
-        k.table.columns, loads, k.e, k.h, k.c, k.weights, k.lam, k.y, k.beta, out, now_u, now_v
+        slot_columns(k.table, loads.size),
+        loads,
+        k.e,
+        k.h,
+        k.c,
+        k.weights,
+        k.lam,
+        k.y,
+        k.beta,
+        out,
+        now_u,
+        now_v,
     )
 
 

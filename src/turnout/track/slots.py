@@ -30,9 +30,10 @@ class Slots(NamedTuple):
     """Slot state of a compiled kernel (module docstring).
 
     ``counts`` = (active points, slots, 1 if ``prediction`` holds the load-free prediction at
-    the slots); per slot its dof, the values a kernel reads or writes there (``prediction``,
-    ``now_u``, ``now_v``, ``loads``), and ``source`` the slot it took its data from in the last
-    refresh (−1: new); ``previous``, ``old_block`` and ``row`` are scratch for a refresh.
+    the slots, the slots before the last change); per slot its dof, the values a kernel reads
+    or writes there (``prediction``, ``now_u``, ``now_v``, ``loads``), and ``source`` the slot
+    it took its data from in the last refresh (−1: new); ``previous``, ``old_block`` and
+    ``row`` are scratch for a refresh.
     """
 
     mapper: MapperTables
@@ -55,7 +56,10 @@ class Slots(NamedTuple):
 class ModalTable(NamedTuple):
     """A modal table at the slots: ``table`` (rows, k) real or complex, ``row_of`` (n_dofs,)
     the row of each FE dof (−1: none), ``pair_weights`` (k,) the w_j of the block,
-    ``columns`` (k, s) the table's rows at the slots (``old_columns`` scratch)."""
+    ``columns`` the table's rows at the s current slots, packed as a (k, s) array in the
+    first k·s entries (:func:`slot_columns`: a step's pass over them streams one contiguous
+    block; a (k, s_max) array with s < s_max columns in use costs up to twice as much),
+    ``old_columns`` scratch of the same size."""
 
     table: NDArray
     row_of: NDArray[np.int64]
@@ -70,7 +74,7 @@ def make_slots(mapper: MapperTables, n_points: int) -> Slots:
     return Slots(
         mapper, np.zeros(n_points, np.int64), np.zeros((n_points, 2, 4), np.int64),
         np.zeros((n_points, 2, 4)), np.full(s, -1, np.int64), np.zeros((s, s)),
-        np.zeros(3, np.int64), np.zeros(s), np.zeros(s), np.zeros(s), np.zeros(s),
+        np.zeros(4, np.int64), np.zeros(s), np.zeros(s), np.zeros(s), np.zeros(s),
         np.full(s, -1, np.int64), np.full(s, -1, np.int64), np.zeros((s, s)), np.zeros(s),
     )  # fmt: skip
 
@@ -79,10 +83,10 @@ def make_modal_table(
     table: NDArray, row_of: NDArray[np.int64], pair_weights: NDArray, n_points: int
 ) -> ModalTable:
     """The modal table's slot columns for up to ``n_points`` active points."""
-    shape = (table.shape[1], 8 * n_points)
+    size = table.shape[1] * 8 * n_points
     return ModalTable(
         table, row_of, np.ascontiguousarray(pair_weights),
-        np.zeros(shape, dtype=table.dtype), np.zeros(shape, dtype=table.dtype),
+        np.zeros(size, dtype=table.dtype), np.zeros(size, dtype=table.dtype),
     )  # fmt: skip
 
 
@@ -134,38 +138,56 @@ def map_slots(sl, body, x, active, available):
                     sl.block[s, t] = sl.old_block[sl.source[s], sl.source[t]]
     sl.counts[1] = slots
     sl.counts[2] = 0
+    sl.counts[3] = old
     return 1
+
+
+@numba.njit(cache=True, nogil=True)
+def slot_columns(mt, slots):
+    """The (k, slots) view of the packed columns."""
+    k = mt.table.shape[1]
+    return mt.columns[: k * slots].reshape((k, slots))
 
 
 @numba.njit(cache=True, nogil=True)
 def refresh_modal(sl, mt):
     """After :func:`map_slots` changed the slots: the table's columns at them, and the block
     rows of the new slots, Re Σ_j columns[j, s] w_j columns[j, t] (one pass over the modes)."""
-    slots = sl.counts[1]
+    slots, old = sl.counts[1], sl.counts[3]
     k = mt.table.shape[1]
-    for s in range(slots):  # the columns that move, before their old place is overwritten
-        t = sl.source[s]
-        if t >= 0 and t != s:
-            for j in range(k):
-                mt.old_columns[j, s] = mt.columns[j, t]
-    for s in range(slots):
-        t = sl.source[s]
-        if t < 0:
-            row = mt.row_of[sl.slot_dofs[s]]
-            for j in range(k):
-                mt.columns[j, s] = mt.table[row, j]
-        elif t != s:
-            for j in range(k):
-                mt.columns[j, s] = mt.old_columns[j, s]
+    columns = slot_columns(mt, slots)
+    if slots == old:  # in place: the columns that move, saved before their place is reused
+        saved = mt.old_columns[: k * slots].reshape((k, slots))
+        for s in range(slots):
+            t = sl.source[s]
+            if t >= 0 and t != s:
+                for j in range(k):
+                    saved[j, s] = columns[j, t]
+        for s in range(slots):
+            t = sl.source[s]
+            if t < 0:
+                row = mt.row_of[sl.slot_dofs[s]]
+                for j in range(k):
+                    columns[j, s] = mt.table[row, j]
+            elif t != s:
+                for j in range(k):
+                    columns[j, s] = saved[j, s]
+    else:  # another number of slots: repacked from a copy of the old layout
+        mt.old_columns[: k * old] = mt.columns[: k * old]
+        before = mt.old_columns[: k * old].reshape((k, old))
+        for j in range(k):
+            for s in range(slots):
+                t = sl.source[s]
+                columns[j, s] = before[j, t] if t >= 0 else mt.table[mt.row_of[sl.slot_dofs[s]], j]
     row = sl.row
     for s in range(slots):
         if sl.source[s] >= 0:
             continue
         row[:slots] = 0.0
         for j in range(k):
-            a = mt.columns[j, s] * mt.pair_weights[j]
+            a = columns[j, s] * mt.pair_weights[j]
             for t in range(slots):
-                row[t] += (a * mt.columns[j, t]).real
+                row[t] += (a * columns[j, t]).real
         for t in range(slots):
             sl.block[s, t] = row[t]
             sl.block[t, s] = row[t]
