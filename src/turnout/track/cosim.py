@@ -85,7 +85,6 @@ reproduce with ``python -m turnout.track.cosim_study`` (or ``python benchmarks/c
 from __future__ import annotations
 
 import weakref
-from dataclasses import dataclass
 from types import TracebackType
 from typing import NamedTuple
 
@@ -98,16 +97,24 @@ from turnout.fe.assembly import SystemMatrices, assemble
 from turnout.fe.model import FEModel
 from turnout.track.base import (
     KERNEL_EXPLICIT,
+    KERNEL_OFF_RAIL,
     ContactPoints,
     FloatArray,
     RailState,
     TrackFormulation,
+    advance_kernel,
     register_kernel,
 )
-from turnout.track.cosim_transport import Channel, InlineChannel, ProcessChannel, TrackServer
+from turnout.track.cosim_transport import (
+    KINDS,
+    Channel,
+    InlineChannel,
+    ProcessChannel,
+    TrackServer,
+)
 from turnout.track.integrators import GeneralizedAlpha
-from turnout.track.loads import PointMapper
-from turnout.track.slots import hermite_rows
+from turnout.track.loads import MapperTables, PointMapper, map_point
+from turnout.track.points import PointArrays, point_arrays
 from turnout.validation import require_choice, require_positive
 
 PLACEMENTS = ("process", "inline")
@@ -160,27 +167,30 @@ class FECoSimulation(TrackFormulation):
                 timeout_s=timeout_s,
                 start_method=start_method,
             )
-        #: number of request/reply round trips so far (one per step, two if the points move)
-        self.exchanges = 0
+        self._exchanged = 0  # round trips made from Python (the kernel counts its own)
         self._mapper = PointMapper(model)
-        self._last: _Exchange | None = None
+        self._kernel: CoSimulationKernel | None = None
 
     # -- contract -------------------------------------------------------------------------------
     def static(self, points: ContactPoints, forces: FloatArray) -> None:
-        self._exchange("static", points, forces)
+        _, _, slot_u, slot_v = self.channel.request("static", points, forces)
+        self._exchanged += 1
+        k = self.kernel(len(points))
+        dofs = self._mapper.map(points).dofs.ravel()
+        _keep_exchanged(k, dofs, slot_u, slot_v)
         self.time = 0.0
 
     def state(self, points: ContactPoints) -> RailState:
         """The last exchanged rail motion, read at ``points`` (by the track side if they moved)."""
-        _, u, v = self._at(points)
-        return RailState(u.copy(), v.copy())
+        u, v = self._read(points)
+        return RailState(u, v)
 
     def predict(self, points: ContactPoints) -> FloatArray:
         """The rail displacement the load side works with during the coming step: the last
         exchanged one (the track at the current time t_n), read at ``points``. Unlike the
         implicit formulations it is not completed by a compliance term; the one-step lag is the
         nature of the staggered exchange."""
-        return self._at(points)[1].copy()
+        return self._read(points)[0]
 
     def compliance(self, points: ContactPoints) -> FloatArray:
         raise NotImplementedError(
@@ -192,8 +202,19 @@ class FECoSimulation(TrackFormulation):
         F = np.asarray(forces, dtype=float)
         if F.size != 2 * len(points):
             raise InputError("forces", F.shape, f"an ({len(points)}, 2) array, columns (y, z)")
-        self._exchange("advance", points, F.reshape(-1, 2))
+        n = len(points)
+        arrays = self._arrays(points)
+        self._mapper.map(points)  # raises, naming a point off its rail
+        F = np.ascontiguousarray(F.reshape(-1, 2))
+        advance_kernel(self.kernel(n), *arrays, F, np.empty((n, 2)), np.empty((n, 2)))
         self.time += self.dt
+
+    @property
+    def exchanges(self) -> int:
+        """Request/reply round trips so far (one per step, two when a point enters another
+        element)."""
+        k = self._kernel
+        return self._exchanged + (int(k.counts[2]) if k is not None else 0)
 
     def worker_cpu_s(self) -> float:
         """CPU time [s] of the track side's worker process so far (0 inline: it is this
@@ -203,50 +224,37 @@ class FECoSimulation(TrackFormulation):
 
     # -- compiled step ---------------------------------------------------------------------------
     def kernel(self, n_points: int = 16) -> CoSimulationKernel:
-        """The exchange stays in Python (a pipe to the worker): the compiled step enters it
-        once per step through :func:`cosim_predict` and :func:`cosim_advance`."""
-        _OWNERS[id(self)] = self
-        return CoSimulationKernel(np.array([id(self)], dtype=np.int64))
+        """The compiled exchange's state; the frames go over the channel through a callback
+        (the one Python call of a step)."""
+        k = self._kernel
+        if k is None or k.selected.size < n_points:
+            if k is not None:
+                self._exchanged += int(k.counts[2])
+            _OWNERS[id(self)] = self
+            n = n_points
+            self._kernel = k = CoSimulationKernel(
+                np.array([id(self)], dtype=np.int64), self._mapper.tables,
+                np.zeros(n, np.int64), np.zeros((n, 2, 4), np.int64), np.zeros((n, 2, 4)),
+                np.full(8 * n, -1, np.int64), np.zeros(8 * n), np.zeros(8 * n),
+                np.zeros(3, np.int64), np.zeros(2 + 5 * n), np.zeros(20 * n),
+            )  # fmt: skip
+        return k
 
-    def kernel_predict(
-        self, body: NDArray[np.int64], x: FloatArray, active: NDArray[np.bool_], u: FloatArray
-    ) -> None:
-        """:meth:`predict` at the active points into ``u`` (n, 2) (zero elsewhere)."""
-        u[:] = 0.0
-        u[active] = self.predict(self._active_points(body, x, active))
+    def _arrays(self, points: ContactPoints) -> PointArrays:
+        return point_arrays(self.model.rail_names, points)
 
-    def kernel_advance(
-        self, body: NDArray[np.int64], x: FloatArray, active: NDArray[np.bool_],
-        forces: FloatArray, u: FloatArray, v: FloatArray,
-    ) -> None:  # fmt: skip
-        """:meth:`advance` under the active points' forces, their rail motion into ``u``, ``v``."""
-        points = self._active_points(body, x, active)
-        self.advance(points, forces[active])
-        state = self.state(points)
-        u[:] = 0.0
-        v[:] = 0.0
-        u[active], v[active] = state.displacement, state.velocity
-
-    def _active_points(
-        self, body: NDArray[np.int64], x: FloatArray, active: NDArray[np.bool_]
-    ) -> ContactPoints:
-        names = self.model.rail_names
-        chosen = np.flatnonzero(active)
-        rails = tuple(names[int(b)] for b in body[chosen])
-        last = self._last
-        if (
-            last is not None
-            and last.points.rails == rails
-            and np.array_equal(last.points.x, x[chosen])
-        ):
-            return last.points  # the points the last exchange was read at
-        return ContactPoints(rails, x[chosen].copy())
+    def _read(self, points: ContactPoints) -> tuple[FloatArray, FloatArray]:
+        n = len(points)
+        arrays = self._arrays(points)
+        u, v = np.empty((n, 2)), np.empty((n, 2))
+        if cosim_read(self.kernel(n), *arrays, u, v) < 0:
+            self._mapper.map(points)  # raises, naming the point off its rail
+        return u, v
 
     # -- life cycle -----------------------------------------------------------------------------
     def close(self) -> None:
         """Stop the track side (the worker process, if any); further calls raise."""
-        _OWNERS.pop(id(self), None)
-        self.channel.close()
+        self.channel.close()  # the kernel's callback then meets the closed channel's error
 
     def __enter__(self) -> FECoSimulation:
         return self
@@ -259,47 +267,108 @@ class FECoSimulation(TrackFormulation):
     ) -> None:
         self.close()
 
-    # -- internals ------------------------------------------------------------------------------
-    def _exchange(self, kind: str, points: ContactPoints, forces: FloatArray | None) -> None:
-        u, v, slot_u, slot_v = self.channel.request(kind, points, forces)
-        self.exchanges += 1
-        dofs = self._mapper.map(points).dofs.ravel()
-        self._last = _Exchange(points, u, v, dofs, slot_u, slot_v)
-
-    def _at(self, points: ContactPoints) -> tuple[ContactPoints, FloatArray, FloatArray]:
-        """The last exchanged rail motion at ``points``: re-read from the exchanged slot values
-        while every point stays on its element, asked of the track side when one leaves it."""
-        last = self._last
-        if last is not None and not _same(last.points, points):
-            H = self._mapper.map(points)
-            if np.array_equal(H.dofs.ravel(), last.dofs):
-                u = hermite_rows(last.slot_u, H.weights).reshape(-1, 2)
-                v = hermite_rows(last.slot_v, H.weights).reshape(-1, 2)
-                last = self._last = _Exchange(points, u, v, last.dofs, last.slot_u, last.slot_v)
-        if last is None or not _same(last.points, points):
-            self._exchange("evaluate", points, None)
-            last = self._last
-            assert last is not None
-        return last.points, last.u, last.v
-
 
 _OWNERS: weakref.WeakValueDictionary[int, FECoSimulation] = weakref.WeakValueDictionary()
 """The co-simulations a compiled step may call back, by handle (id)."""
+EVALUATE, ADVANCE = (float(KINDS.index(kind)) for kind in ("evaluate", "advance"))
 
 
 class CoSimulationKernel(NamedTuple):
-    """The compiled step's handle of an :class:`FECoSimulation` (:meth:`~FECoSimulation.kernel`)."""
+    """The load side's part of the exchange, compiled: ``handle`` of the co-simulation (the
+    callback's key), the Hermite map of the active points (``selected``, ``point_dofs``,
+    ``point_weights``), the last exchange's slot dofs and rail motion there (``last_dofs``,
+    ``slot_u``, ``slot_v``), ``counts`` (active points, slots of the last exchange,
+    exchanges made), and the request and reply frames (:mod:`~turnout.track.cosim_transport`)."""
 
     handle: NDArray[np.int64]
+    mapper: MapperTables
+    selected: NDArray[np.int64]
+    point_dofs: NDArray[np.int64]
+    point_weights: FloatArray
+    last_dofs: NDArray[np.int64]
+    slot_u: FloatArray
+    slot_v: FloatArray
+    counts: NDArray[np.int64]
+    frame: FloatArray
+    reply: FloatArray
 
 
-def _predict_callback(handle: int, body, x, active, u) -> int:
-    _OWNERS[handle].kernel_predict(body, x, active, u)
-    return KERNEL_EXPLICIT
+def _exchange_callback(handle: int, frame: FloatArray, reply: FloatArray) -> int:
+    return _OWNERS[handle].channel.exchange(frame, reply)
 
 
-def _advance_callback(handle: int, body, x, active, forces, u, v) -> int:
-    _OWNERS[handle].kernel_advance(body, x, active, forces, u, v)
+@numba.njit(cache=True)
+def _exchange(k, kind, body, x, forces):
+    """Send the active points (and their ``forces`` for an advance), keep the reply's rail
+    motion at their slots."""
+    n = k.counts[0]
+    f = k.frame
+    f[0] = kind
+    f[1] = n
+    for i in range(n):
+        p = k.selected[i]
+        f[2 + i] = body[p]
+        f[2 + n + i] = x[p]
+        f[2 + 2 * n + i] = 0.0
+        f[2 + 3 * n + 2 * i] = forces[p, 0]
+        f[2 + 3 * n + 2 * i + 1] = forces[p, 1]
+    words = 2 + 5 * n
+    with numba.objmode(got="int64"):
+        got = _exchange_callback(k.handle[0], f[:words], k.reply)
+    slots = 8 * n
+    start = 4 * n  # after u and v at the points
+    for s in range(slots):
+        k.slot_u[s] = k.reply[start + s]
+        k.slot_v[s] = k.reply[start + slots + s]
+        k.last_dofs[s] = k.point_dofs[s // 8, (s // 4) % 2, s % 4]
+    k.counts[1] = slots
+    k.counts[2] += 1
+    return got
+
+
+@numba.njit(cache=True)
+def _map_active(k, body, x, active):
+    """Hermite maps of the active points; whether their slots are the last exchange's."""
+    n = 0
+    for p in range(active.size):
+        if active[p]:
+            if not map_point(k.mapper, body[p], x[p], k.point_dofs[n], k.point_weights[n]):
+                return -1
+            k.selected[n] = p
+            n += 1
+    k.counts[0] = n
+    if 8 * n != k.counts[1]:
+        return 0
+    for s in range(8 * n):
+        if k.last_dofs[s] != k.point_dofs[s // 8, (s // 4) % 2, s % 4]:
+            return 0
+    return 1
+
+
+@numba.njit(cache=True)
+def _motion(k, u, v):
+    """Rail motion at the active points from the last exchange's slot values."""
+    u[:] = 0.0
+    v[:] = 0.0
+    for i in range(k.counts[0]):
+        p = k.selected[i]
+        for d in range(2):
+            for m in range(4):
+                w = k.point_weights[i, d, m]
+                u[p, d] += w * k.slot_u[8 * i + 4 * d + m]
+                v[p, d] += w * k.slot_v[8 * i + 4 * d + m]
+
+
+@numba.njit(cache=True)
+def cosim_read(k, body, x, active, u, v):
+    """The last exchanged rail motion at the points: re-read from the slot values while every
+    point stays on its element, asked of the track side (an ``evaluate``) when one leaves it."""
+    same = _map_active(k, body, x, active)
+    if same < 0:
+        return KERNEL_OFF_RAIL
+    if same == 0:
+        _exchange(k, EVALUATE, body, x, np.zeros((body.size, 2)))
+    _motion(k, u, v)
     return 0
 
 
@@ -307,37 +376,29 @@ def _advance_callback(handle: int, body, x, active, forces, u, v) -> int:
 def cosim_predict(k, body, x, active, u, c):
     """The compiled contract's prediction: the last exchanged rail displacement (explicit)."""
     c[:] = 0.0
-    with numba.objmode(status="int64"):
-        status = _predict_callback(k.handle[0], body, x, active, u)
-    return status
+    v = np.empty_like(u)
+    status = cosim_read(k, body, x, active, u, v)
+    return status if status < 0 else KERNEL_EXPLICIT
 
 
 @numba.njit(cache=True)
 def cosim_advance(k, body, x, active, forces, u, v):
     """The compiled contract's step: one exchange with the track side."""
-    with numba.objmode(status="int64"):
-        status = _advance_callback(k.handle[0], body, x, active, forces, u, v)
-    return status
+    if _map_active(k, body, x, active) < 0:
+        return KERNEL_OFF_RAIL
+    _exchange(k, ADVANCE, body, x, forces)
+    _motion(k, u, v)
+    return 0
+
+
+@numba.njit(cache=True)
+def _keep_exchanged(k, dofs, slot_u, slot_v):
+    """Keep a Python-side exchange's slots (``dofs``, rail motion there)."""
+    n = dofs.size
+    k.last_dofs[:n] = dofs
+    k.slot_u[:n] = slot_u
+    k.slot_v[:n] = slot_v
+    k.counts[1] = n
 
 
 register_kernel(CoSimulationKernel, cosim_predict, cosim_advance)
-
-
-@dataclass(frozen=True)
-class _Exchange:
-    """The rail motion of the last exchange: at its points, and at their slots."""
-
-    points: ContactPoints
-    u: FloatArray
-    v: FloatArray
-    dofs: NDArray[np.int64]
-    slot_u: FloatArray
-    slot_v: FloatArray
-
-
-def _same(a: ContactPoints, b: ContactPoints) -> bool:
-    return a is b or (
-        a.rails == b.rails
-        and np.array_equal(a.x, b.x)
-        and np.array_equal(a.lateral_offset, b.lateral_offset)
-    )

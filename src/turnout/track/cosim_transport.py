@@ -130,6 +130,8 @@ class Channel(Protocol):
 
     def request(self, kind: str, points: ContactPoints, forces: FloatArray | None) -> Reply: ...
 
+    def exchange(self, frame: FloatArray, reply: FloatArray) -> int: ...
+
     def close(self) -> None: ...
 
 
@@ -140,11 +142,19 @@ class InlineChannel:
 
     def __init__(self, server: TrackServer) -> None:
         self.server: TrackServer | None = server
+        self._rails = server.fe.model.rail_names
 
     def request(self, kind: str, points: ContactPoints, forces: FloatArray | None) -> Reply:
         if self.server is None:
             raise TurnoutError("the co-simulation track side is closed")
         return self.server.handle(kind, points, forces)
+
+    def exchange(self, frame: FloatArray, reply: FloatArray) -> int:
+        """One request as a raw frame (the module docstring's format); the reply's words after
+        the status into ``reply``; returns their number."""
+        if self.server is None:
+            raise TurnoutError("the co-simulation track side is closed")
+        return _unpack(answer(self.server, self._rails, frame), reply)
 
     def close(self) -> None:
         self.server = None
@@ -218,7 +228,17 @@ class ProcessChannel:
             return None
 
     def request(self, kind: str, points: ContactPoints, forces: FloatArray | None) -> Reply:
-        frame = self._encode(kind, points, forces)
+        reply = np.frombuffer(self._round_trip(self._encode(kind, points, forces)), np.float64)
+        n = 2 * len(points)
+        return (
+            reply[1 : n + 1].reshape(-1, 2),
+            reply[n + 1 : 2 * n + 1].reshape(-1, 2),
+            reply[2 * n + 1 : 6 * n + 1],
+            reply[6 * n + 1 : 10 * n + 1],
+        )
+
+    def _round_trip(self, frame: bytes) -> bytes:
+        """Send ``frame``, return the reply's bytes (an error reply raised as its exception)."""
         if self._broken is not None:
             raise TurnoutError(self._broken)
         if not self._finalizer.alive:
@@ -228,19 +248,17 @@ class ProcessChannel:
                 self._conn.send_bytes(frame)
             except OSError as exc:
                 self._fail(f"the co-simulation track worker is gone ({exc})")
-            reply = self._receive()
+            return self._receive()
         except (KeyboardInterrupt, SystemExit):  # a reply may still be on its way: out of step
             self._broken = "a co-simulation exchange was interrupted; the track state is unknown"
             self._polite[0] = False
             self._finalizer()
             raise
-        n = 2 * len(points)
-        return (
-            reply[:n].reshape(-1, 2),
-            reply[n : 2 * n].reshape(-1, 2),
-            reply[2 * n : 6 * n],
-            reply[6 * n : 10 * n],
-        )
+
+    def exchange(self, frame: FloatArray, reply: FloatArray) -> int:
+        """One request as a raw frame (the module docstring's format, as the compiled step
+        builds it); the reply's words after the status into ``reply``; returns their number."""
+        return _unpack(self._round_trip(frame.tobytes()), reply)
 
     def close(self) -> None:
         """Stop the worker (asks it to quit, then terminates it if it does not)."""
@@ -258,7 +276,7 @@ class ProcessChannel:
         )
         return frame.tobytes()
 
-    def _receive(self, timeout_s: float | None = None) -> FloatArray:
+    def _receive(self, timeout_s: float | None = None) -> bytes:
         timeout_s = self.timeout_s if timeout_s is None else timeout_s
         deadline = time.monotonic() + timeout_s
         while not self._conn.poll(0.05):
@@ -272,10 +290,9 @@ class ProcessChannel:
         except (EOFError, OSError) as exc:
             code = self.process.exitcode
             self._fail(f"the co-simulation track worker died (exit code {code}): {exc!r}")
-        status = np.frombuffer(data[:8], dtype=np.float64)[0]
-        if status == _ERROR:
+        if np.frombuffer(data[:8], dtype=np.float64)[0] == _ERROR:
             raise _rebuild_error(data[8:])
-        return np.frombuffer(data, dtype=np.float64)[1:].copy()
+        return data
 
     def _fail(self, message: str) -> NoReturn:
         self._broken = message
@@ -328,24 +345,37 @@ def _serve(
             frame = np.frombuffer(conn.recv_bytes(), dtype=np.float64)
         except (EOFError, OSError):  # the client is gone
             break
-        kind = KINDS[int(frame[0])]
-        if kind == "quit":
+        if KINDS[int(frame[0])] == "quit":
             break
-        n = int(frame[1])
-        body = frame[2:]
-        points = ContactPoints(
-            tuple(rails[int(i)] for i in body[:n]), body[n : 2 * n].copy(), body[2 * n : 3 * n]
-        )
         try:
-            u, v, us, vs = server.handle(kind, points, body[3 * n : 5 * n].reshape(-1, 2))
-            reply = np.concatenate(([_OK], u.ravel(), v.ravel(), us, vs)).tobytes()
-        except Exception as exc:
-            reply = _error_frame(exc)
-        try:
-            conn.send_bytes(reply)
+            conn.send_bytes(answer(server, rails, frame))
         except OSError:  # the client is gone
             break
     conn.close()
+
+
+def answer(server: TrackServer, rails: tuple[str, ...], frame: FloatArray) -> bytes:
+    """The reply to one request frame (module docstring), an error reply if it fails."""
+    n = int(frame[1])
+    body = frame[2:]
+    try:
+        kind = KINDS[int(frame[0])]
+        points = ContactPoints(
+            tuple(rails[int(i)] for i in body[:n]), body[n : 2 * n].copy(), body[2 * n : 3 * n]
+        )
+        u, v, us, vs = server.handle(kind, points, body[3 * n : 5 * n].reshape(-1, 2))
+        return np.concatenate(([_OK], u.ravel(), v.ravel(), us, vs)).tobytes()
+    except Exception as exc:
+        return _error_frame(exc)
+
+
+def _unpack(data: bytes, reply: FloatArray) -> int:
+    """The words of a reply after its status into ``reply`` (an error reply raised)."""
+    words = np.frombuffer(data, dtype=np.float64)
+    if words[0] == _ERROR:
+        raise _rebuild_error(data[8:])
+    reply[: words.size - 1] = words[1:]
+    return int(words.size - 1)
 
 
 def _pin_to_one_core() -> None:
