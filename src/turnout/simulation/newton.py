@@ -32,12 +32,17 @@ STEP_M = 1e-9
 class NewtonWork(NamedTuple):
     """Scratch and kept state of :func:`solve_pair_forces` for n pairs: ``jac`` (n, 2, 2)
     the pairs' dG/du blocks, ``inverse`` (2n, 2n) of the Newton matrix I − J C over the
-    active pairs (``chosen`` [: counts[0]]), both kept between refreshes; work arrays."""
+    active pairs (``chosen`` [: counts[0]]) and ``norm`` [0] = ‖J C‖∞, all kept between
+    refreshes; the last step's forces and active pairs (``previous``, ``previous_active``,
+    valid where ``counts`` [1] is 1); work arrays."""
 
     jac: FloatArray
     inverse: FloatArray
     chosen: NDArray[np.int64]
     counts: NDArray[np.int64]
+    previous: FloatArray
+    previous_active: NDArray[np.bool_]
+    norm: FloatArray
     rail: FloatArray
     shifted: FloatArray
     g: FloatArray
@@ -51,7 +56,8 @@ def newton_work(n_pairs: int) -> NewtonWork:
     """Scratch for ``n_pairs`` pairs."""
     return NewtonWork(
         np.zeros((n_pairs, 2, 2)), np.zeros((2 * n_pairs, 2 * n_pairs)),
-        np.zeros(n_pairs, np.int64), np.zeros(1, np.int64), np.zeros((n_pairs, N_RAIL)),
+        np.zeros(n_pairs, np.int64), np.zeros(2, np.int64), np.zeros(2 * n_pairs),
+        np.zeros(n_pairs, np.bool_), np.zeros(1), np.zeros((n_pairs, N_RAIL)),
         np.zeros((n_pairs, N_RAIL)), np.zeros(2 * n_pairs), np.zeros(2 * n_pairs),
         np.zeros(2 * n_pairs), np.zeros((2, N_FIELDS)), np.zeros((2, N_FIELDS)),
     )  # fmt: skip
@@ -126,13 +132,26 @@ def solve_pair_forces(
         return 0, outside
     chosen = nw.chosen
     m = 0
+    same = nw.counts[1] == 1
     for i in range(n):
+        same = same and active[i] == nw.previous_active[i]
+        nw.previous_active[i] = active[i]
         if active[i]:
             chosen[m] = i
             m += 1
         else:
             forces[2 * i] = 0.0
             forces[2 * i + 1] = 0.0
+    # the guess: the forces extrapolated over the step from the last two (they vary smoothly
+    # between steps of 10 µs), where the same pairs were active in the last step
+    for a in range(m):
+        for r in range(2):
+            j = 2 * chosen[a] + r
+            now = forces[j]
+            if same:
+                forces[j] = 2.0 * now - nw.previous[j]
+            nw.previous[j] = now
+    nw.counts[1] = 1
     if refresh or m != nw.counts[0]:
         nw.counts[0] = m
         _refresh(ck, ids, xs, active, sides, speed, curvature, x, ws, rail0, compliance,
@@ -154,6 +173,7 @@ def solve_pair_forces(
                 largest = max(largest, abs(residual[2 * a + r]))
         if largest <= tolerance_n:
             break
+        change = 0.0
         for a in range(m):
             i = chosen[a]
             for r in range(2):
@@ -161,6 +181,13 @@ def solve_pair_forces(
                 for b in range(2 * m):
                     acc += inverse[2 * a + r, b] * residual[b]
                 forces[2 * i + r] -= acc
+                change = max(change, abs(acc))
+        # after this update the residual is (J − J_kept) C ΔF: with the kept Jacobian off by
+        # no more than itself, at most ‖J C‖ |ΔF| (twice that for the step's change of C);
+        # below the tolerance the update is the solution and a further evaluation would only
+        # confirm it (its contact details are those of the guess, within the tolerance)
+        if 2.0 * nw.norm[0] * change <= tolerance_n:
+            break
     return iterations, outside
 
 
@@ -203,6 +230,13 @@ def _refresh(
                         + jac[i, r, 1] * compliance[2 * i + 1, 2 * j + s]
                     )
     nw.inverse[: 2 * m, : 2 * m] = np.linalg.inv(system)
+    largest = 0.0
+    for a in range(2 * m):  # ‖J C‖∞ = ‖I − system‖∞
+        row = 0.0
+        for b in range(2 * m):
+            row += abs(system[a, b] - (1.0 if a == b else 0.0))
+        largest = max(largest, row)
+    nw.norm[0] = largest
 
 
 __all__ = ["STEP_M", "NewtonWork", "evaluate_pairs", "newton_work", "solve_pair_forces"]

@@ -35,7 +35,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numba
 import numpy as np
@@ -172,16 +172,23 @@ def decoupled_modes(omega: FloatArray, zeta: FloatArray) -> tuple[ComplexModes, 
 
 
 def cached_complex_modes(
-    omega: FloatArray, D: FloatArray, cache_dir: Path | str | None = None
+    omega: FloatArray,
+    D: FloatArray,
+    cache_dir: Path | str | None = None,
+    *,
+    key: str | None = None,
 ) -> ComplexModes:
-    """:func:`complex_modes` with a disk cache keyed by the digest of ω and D.
+    """:func:`complex_modes` with a disk cache keyed by ``key``, by default the digest of ω and
+    D.
 
-    With cache_dir None it is the ``complex-modes`` folder of :mod:`turnout.cache` (under
-    $TURNOUT_CACHE_DIR or ~/.cache/turnout), else that folder. A damaged entry is warned about
-    and decomposed again.
+    D = ΦᵀCΦ is a dense product whose last bits depend on how BLAS splits it (its thread
+    count: a Dask worker has one), so a key from D misses between processes: the formulation
+    passes a key from what D is made of instead (:func:`projection_key`). With cache_dir None
+    it is the ``complex-modes`` folder of :mod:`turnout.cache` (under $TURNOUT_CACHE_DIR or
+    ~/.cache/turnout), else that folder. A damaged entry is warned about and decomposed again.
     """
     folder = None if cache_dir is None else Path(os.fspath(cache_dir))
-    key = cache.array_digest(omega, D)
+    key = cache.array_digest(omega, D) if key is None else key
     stored = cache.load("complex-modes", key, folder)
     if stored is not None:
         a = stored.arrays
@@ -190,6 +197,13 @@ def cached_complex_modes(
     arrays = {"eigenvalues": modes.eigenvalues, "shapes": modes.shapes, "weights": modes.weights}
     cache.store("complex-modes", key, arrays, folder=folder)
     return modes
+
+
+def projection_key(omega: FloatArray, shapes: FloatArray, C: Any) -> str:
+    """The content that determines the complex modes of ΦᵀCΦ: ω, the shapes Φ (n, m) and C.
+    Φ is digested in row blocks, without a copy of the whole (a strided view of ~1 GB)."""
+    blocks = [cache.array_digest(shapes[i : i + 4096]) for i in range(0, shapes.shape[0], 4096)]
+    return cache.digest(cache.array_digest(omega), cache.matrix_hash(C), *blocks)
 
 
 # --------------------------------------------------------------------------------------------
@@ -274,7 +288,10 @@ class ComplexModalSuperposition(ModalSuperposition):
 
         phi_c = self.shapes[:, :n_coupled]
         D = phi_c.T @ (matrices.C @ phi_c)
-        self.coupled = cached_complex_modes(self.omega[:n_coupled], 0.5 * (D + D.T), cache_dir)
+        key = projection_key(self.omega[:n_coupled], phi_c, matrices.C)
+        self.coupled = cached_complex_modes(
+            self.omega[:n_coupled], 0.5 * (D + D.T), cache_dir, key=key
+        )
         upper, owner = decoupled_modes(self.omega[n_coupled:], self.zeta[n_coupled:])
         self.decoupled = upper
 
