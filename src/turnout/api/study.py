@@ -139,8 +139,10 @@ def run_task(task: Task) -> dict[str, Any]:
     }
 
 
-def prepare_modes(tasks: Sequence[Task]) -> None:
-    """Compute (or find cached) the eigenmodes every task needs, once per track model."""
+def prepare_modes(tasks: Sequence[Task], progress: ProgressArgument = None) -> None:
+    """Compute (or find cached) the eigenmodes every task needs, once per track model;
+    ``progress`` (:mod:`turnout.progress`) counts the modes found (~15 min for the 47 m
+    turnout below 2 kHz on 2 cores, when they are not cached)."""
     from turnout.analysis.modal import cached_eigenmodes_below
     from turnout.fe.assembly import assemble
     from turnout.model import load_model
@@ -154,7 +156,8 @@ def prepare_modes(tasks: Sequence[Task]) -> None:
             needs[key] = (case, max(highest, cutoff))
     for case, cutoff in needs.values():
         matrices = assemble(load_model(case.model, case.model_set))
-        cached_eigenmodes_below(matrices.K, matrices.M, cutoff)
+        with reporting(progress, f"modes of {case.model} below {cutoff:g} Hz") as report:
+            cached_eigenmodes_below(matrices.K, matrices.M, cutoff, progress=report)
 
 
 def _expected_cost(task: Task) -> float:
@@ -284,7 +287,7 @@ class Study:
         if executor == "serial" and (scheduler is not None or workers is not None):
             raise InputError("executor", executor, "'dask' with a scheduler or workers")
         started = time.perf_counter()
-        prepare_modes(self.tasks)
+        prepare_modes(self.tasks, progress if progress is True else None)
         with reporting(progress, "runs") as report:
             if executor == "serial":
                 summaries = _run_serial(self.tasks, report)
