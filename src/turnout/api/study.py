@@ -44,8 +44,8 @@ throat (46.05 m)."""
 QUICK_OPTIONS: Mapping[str, Mapping[str, Any]] = {"modal-complex": {"coupling_hz": 500.0}}
 """Options of the quick comparison's runs (the complex modes of the short plain line coupled
 below 500 Hz only: its set-up would take longer than the run)."""
-COST_CPU_S_PER_S = {"cosim": 170.0, "fe": 105.0, "modal-complex": 80.0, "modal": 62.0,
-                    "corunning": 30.0}  # fmt: skip
+COST_CPU_S_PER_S = {"cosim": 90.0, "fe": 65.0, "modal-complex": 47.0, "modal": 30.0,
+                    "corunning": 4.0}  # fmt: skip
 """Rough coupled costs on the turnout (README): the longest runs are submitted first."""
 EXECUTORS = ("dask", "serial")
 SCHEDULER_TIMEOUT_S = 10.0
