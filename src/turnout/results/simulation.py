@@ -18,7 +18,7 @@ import numpy as np
 import xarray as xr
 
 from turnout.simulation.case import Case
-from turnout.simulation.loop import Record
+from turnout.simulation.engine import Record
 from turnout.vehicle import dof_names
 
 WHEELS = tuple(f"axle{a}_{side}" for a in range(1, 5) for side in ("left", "right"))
@@ -27,7 +27,7 @@ WHEELS = tuple(f"axle{a}_{side}" for a in range(1, 5) for side in ("left", "righ
 def simulation_dataset(
     record: Record, case: Case, axle_offsets: np.ndarray, extra: dict[str, Any] | None = None
 ) -> xr.Dataset:
-    """The :class:`~turnout.simulation.loop.Record` of a run of ``case`` as a Dataset."""
+    """The :class:`~turnout.simulation.engine.Record` of a run of ``case`` as a Dataset."""
     t = np.asarray(record.time_s, dtype=float)
     x_front = np.asarray(record.x_front_m, dtype=float)
     offsets = np.repeat(np.asarray(axle_offsets, dtype=float), 2)

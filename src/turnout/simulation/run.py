@@ -33,8 +33,8 @@ from turnout.fe.model import FEModel
 from turnout.model import load_model
 from turnout.model.registry import design_from
 from turnout.simulation.case import Case
+from turnout.simulation.engine import Loop, Record
 from turnout.simulation.irregularity import irregularity_rows
-from turnout.simulation.loop import Loop, Record
 from turnout.simulation.pairs import ContactTables
 from turnout.simulation.rails import RouteRails
 from turnout.track.base import TrackFormulation
