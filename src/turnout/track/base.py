@@ -41,7 +41,8 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from types import TracebackType
+from typing import Any, Self
 
 import numba
 import numpy as np
@@ -170,6 +171,17 @@ class TrackFormulation(ABC):
         """CPU seconds [s] spent so far by the formulation's worker processes (0.0 without any):
         added to this process's CPU time it gives the run's cost."""
         return 0.0
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
 
     # -- the compiled step (module docstring) ----------------------------------------------------
     def kernel(self, n_points: int = 16) -> tuple[Any, ...]:

@@ -85,7 +85,6 @@ reproduce with ``python -m turnout.track.cosim_study`` (or ``python benchmarks/c
 from __future__ import annotations
 
 import weakref
-from types import TracebackType
 from typing import NamedTuple
 
 import numba
@@ -132,8 +131,9 @@ class FECoSimulation(TrackFormulation):
         timeout_s: ``process`` only: longest wait for a reply before the worker is declared hung.
         start_method: ``process`` only: ``spawn`` (default) or ``forkserver``.
 
-    Close it (:meth:`close`, or use it as a context manager) to stop a worker process; a
-    finaliser also stops it when the object is collected or the interpreter exits.
+    Close it (:meth:`close`, or use it as a context manager, as every formulation) to stop a
+    worker process; a finaliser also stops it when the object is collected or the interpreter
+    exits.
     """
 
     name = "cosim"
@@ -255,17 +255,6 @@ class FECoSimulation(TrackFormulation):
     def close(self) -> None:
         """Stop the track side (the worker process, if any); further calls raise."""
         self.channel.close()  # the kernel's callback then meets the closed channel's error
-
-    def __enter__(self) -> FECoSimulation:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
 
 
 _OWNERS: weakref.WeakValueDictionary[int, FECoSimulation] = weakref.WeakValueDictionary()
