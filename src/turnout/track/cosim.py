@@ -74,12 +74,16 @@ reproduce with ``python -m turnout.track.cosim_study`` (or ``python benchmarks/c
   the points' slots (the dofs of their elements' nodes), so the load side re-reads the rail at
   the next step's points itself while they stay on their elements, and asks the track side
   (``evaluate``) only when a point enters a new element (every ~340 steps per axle at
-  160 km/h). The worker is pinned to one core, so it wakes next to its caches after each
-  hand-over. On the turnout with the 47 m extension (24,804 dofs) under 8 moving wheel loads
-  (``python benchmarks/formulations.py --formulations cosim,fe``): 136–161 CPU s per simulated
-  s for both processes together against 63 inline and 79–99 for FEDirect; each hand-over
-  costs both processes a wake-up, which is what separates the placements. Starting the worker
-  (spawn, imports, the model and matrices pickled once) takes ~1 s.
+  160 km/h). The load side's part of it is compiled (:class:`CoSimulationKernel`: the Hermite
+  map, the re-read, the frames); the pipe is the step's one call back into Python. Both
+  processes share one core (the exchange alternates strictly, so they never need two, and a
+  hand-over on one core is a local context switch:
+  :func:`~turnout.track.cosim_transport._share_a_core`). On the turnout with the 47 m
+  extension (24,804 dofs) under 8 moving wheel loads, the kernels alone (``python
+  benchmarks/formulations.py --formulations cosim,fe``): 65–67 CPU s per simulated s for both
+  processes together against 42 for FEDirect; the difference is the two hand-overs per step
+  and the track side's Python around its compiled step. Starting the worker (spawn, imports,
+  the model and matrices pickled once) takes ~1 s.
 """
 
 from __future__ import annotations

@@ -192,9 +192,10 @@ class ProcessChannel:
         self._rail_index = {name: i for i, name in enumerate(self.rails)}
         context: Any = mp.get_context(start_method)
         self._conn, child = context.Pipe(duplex=True)
+        core, restore = _share_a_core()
         self.process = context.Process(
             target=_serve,
-            args=(child, model, dt, scheme, matrices),
+            args=(child, model, dt, scheme, matrices, core),
             name="turnout-cosim-track",
             daemon=True,
         )
@@ -203,7 +204,7 @@ class ProcessChannel:
         self._broken: str | None = None
         self._polite = [True]  # ask the worker to quit first; not once it failed
         self._finalizer = weakref.finalize(
-            self, _shutdown, self.process, self._conn, os.getpid(), self._polite
+            self, _shutdown, self.process, self._conn, os.getpid(), self._polite, restore
         )
         try:
             # the worker's "ready" (or the error that kept it from starting)
@@ -301,11 +302,16 @@ class ProcessChannel:
         raise TurnoutError(message)
 
 
-def _shutdown(process: Any, conn: Connection, owner: int, polite: list[bool]) -> None:
-    """Finaliser (explicit close, garbage collection or interpreter exit): stop the worker."""
+def _shutdown(
+    process: Any, conn: Connection, owner: int, polite: list[bool], restore: set[int] | None
+) -> None:
+    """Finaliser (explicit close, garbage collection or interpreter exit): stop the worker,
+    give this process back the cores it had."""
     if os.getpid() != owner:  # a forked copy of the client: the worker is not ours to stop
         conn.close()
         return
+    if restore is not None:
+        os.sched_setaffinity(0, restore)
     if polite[0] and process.is_alive():
         try:
             conn.send_bytes(np.array([float(KINDS.index("quit")), 0.0]).tobytes())
@@ -329,10 +335,12 @@ def _serve(
     dt: float,
     scheme: GeneralizedAlpha | None,
     matrices: SystemMatrices | None,
+    core: int | None = None,
 ) -> None:
     """Worker main loop: build the server once, then answer frames until told to quit."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the client decides when the track stops
-    _pin_to_one_core()
+    if core is not None:
+        os.sched_setaffinity(0, {core})
     try:
         server = TrackServer(model, dt, scheme, matrices)
     except Exception as exc:
@@ -378,16 +386,35 @@ def _unpack(data: bytes, reply: FloatArray) -> int:
     return int(words.size - 1)
 
 
-def _pin_to_one_core() -> None:
-    """Keep the worker on one core (the last it may use): after each hand-over it wakes where
-    its caches are, instead of wherever the scheduler puts it. Measured on the turnout
-    (24,804 dofs, 8 wheels): without it the worker's step took ~2× its inline time."""
-    affinity = getattr(os, "sched_getaffinity", None)
-    if affinity is None:
-        return
-    cores = sorted(affinity(0))
-    if len(cores) > 1:
-        os.sched_setaffinity(0, {cores[-1]})
+def _share_a_core() -> tuple[int | None, set[int] | None]:
+    """Put this process and the worker on one core (the one this process runs on now):
+    (that core, this process's cores before), or (None, None) where affinity is not available.
+
+    The staggered exchange alternates strictly (one side waits while the other works), so the
+    two sides never need two cores at once, and on one core a hand-over is a local context
+    switch, next to the caches, instead of a wake-up on another core. Measured on this 2-core
+    virtual machine (the turnout with the 47 m extension, 8 moving loads, the kernels alone:
+    ``benchmarks/formulations.py``): 70–75 CPU s per simulated s for both processes on one
+    core, 85–96 on two, 77–88 with this process unpinned. The cores are given back when the
+    channel closes."""
+    getaffinity = getattr(os, "sched_getaffinity", None)
+    if getaffinity is None:
+        return None, None
+    before = set(getaffinity(0))
+    core = _current_core()
+    if core is None or core not in before:
+        core = max(before)
+    os.sched_setaffinity(0, {core})
+    return core, before
+
+
+def _current_core() -> int | None:
+    """The core this process last ran on (Linux ``/proc``), or None."""
+    try:
+        with open("/proc/self/stat") as stream:
+            return int(stream.read().rsplit(")", 1)[1].split()[36])
+    except (OSError, ValueError, IndexError):
+        return None
 
 
 def _error_frame(exc: Exception) -> bytes:
