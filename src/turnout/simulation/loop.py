@@ -114,10 +114,11 @@ class LoopState(NamedTuple):
 
     ``clock`` = (time [s], leading axle's arc length x_front [m]); per pair: route ``body``,
     ``model_body``, ``offset`` [m] of its profile origin, ``active``, model x, slice window
-    (``ids``, ``xs``), contact inputs and outputs, the rail forces (y, z per pair) and the
-    Jacobian blocks of the force solve, the track's predicted displacement and compliance, the
-    rail motion at the end of the step; per wheel the totals over its pairs and the pair that
-    carries the larger Q (``dominant``).
+    (``ids``, ``xs``, kept while ``window_body`` and x stay), contact inputs and outputs, the
+    rail forces (y, z per pair), the force solve's work (:class:`NewtonWork`), the track's
+    predicted displacement and compliance, the rail motion at the end of the step; per wheel
+    its side table's interval (``side_interval``), the totals over its pairs and the pair
+    that carries the larger Q (``dominant``).
     """
 
     clock: FloatArray
@@ -134,6 +135,8 @@ class LoopState(NamedTuple):
     pair_x: FloatArray
     ids: IntArray
     xs: FloatArray
+    window_body: IntArray
+    side_interval: IntArray
     curvature: FloatArray
     irr_z: FloatArray
     irr_slope: FloatArray
@@ -210,10 +213,13 @@ def pack_contact_inputs(
 
 
 @numba.njit(cache=True, nogil=True)
-def _slots_at(tx, tindex, tstart, tend, x, body, offset, p):
-    """Bodies and offsets of the two slots of the wheel at ``x`` into pairs p, p + 1."""
+def _slots_at(tx, tindex, tstart, tend, x, body, offset, p, k):
+    """Bodies and offsets of the two slots of the wheel at ``x`` into pairs p, p + 1, from the
+    table's interval holding ``x`` (``k`` the last step's: kept while ``x`` stays in it);
+    returns the interval."""
     last = tx.size - 1
-    k = np.searchsorted(tx, x, side="right") - 1
+    if not (0 <= k < last and tx[k] <= x < tx[k + 1]):
+        k = np.searchsorted(tx, x, side="right") - 1
     for j in range(2):
         if k < 0 or k >= last or tindex[k, j] < 0:
             body[p + j] = -1
@@ -222,6 +228,7 @@ def _slots_at(tx, tindex, tstart, tend, x, body, offset, p):
             w = (x - tx[k]) / (tx[k + 1] - tx[k])
             body[p + j] = tindex[k, j]
             offset[p + j] = tstart[k, j] + w * (tend[k, j] - tstart[k, j])
+    return k
 
 
 @numba.njit(cache=True, nogil=True)
@@ -241,10 +248,12 @@ def locate(lk, st):
             x = r.rho[side] * math.sin(s / r.radius)
         st.wheel_x[w] = x
         p = 2 * w
+        k = st.side_interval[w]
         if side == 0:
-            _slots_at(r.x0, r.index0, r.start0, r.end0, x, st.body, st.offset, p)
+            k = _slots_at(r.x0, r.index0, r.start0, r.end0, x, st.body, st.offset, p, k)
         else:
-            _slots_at(r.x1, r.index1, r.start1, r.end1, x, st.body, st.offset, p)
+            k = _slots_at(r.x1, r.index1, r.start1, r.end1, x, st.body, st.offset, p, k)
+        st.side_interval[w] = k
         if st.body[p] < 0 and st.body[p + 1] < 0:
             st.counters[ERROR_PAIR] = w
             return OFF_ROUTE
@@ -257,11 +266,18 @@ def locate(lk, st):
         for j in range(2):
             if st.body[p + j] < 0:
                 st.body[p + j] = st.body[p + 1 - j]
-            st.model_body[p + j] = r.model_body[st.body[p + j]]
-            st.pair_x[p + j] = x
-            if not pair_window(lk.contact, st.body[p + j], x, st.ids[p + j], st.xs[p + j]):
-                if st.active[p + j]:
-                    st.counters[ERROR_PAIR] = p + j
+            q = p + j
+            st.model_body[q] = r.model_body[st.body[q]]
+            st.pair_x[q] = x
+            kept = st.window_body[q] == st.body[q] and st.ids[q, 0] >= 0 and st.ids[q, 1] >= 0
+            if kept and (st.xs[q, 0] == st.xs[q, 1] or st.xs[q, 0] <= x < st.xs[q, 1]):
+                continue  # the same two slices as the last step
+            if pair_window(lk.contact, st.body[q], x, st.ids[q], st.xs[q]):
+                st.window_body[q] = st.body[q]
+            else:
+                st.window_body[q] = -1
+                if st.active[q]:
+                    st.counters[ERROR_PAIR] = q
                     return TABLES_NOT_PREPARED
     if changed:
         st.counters[REFRESH] = 1  # a pair entered or left: new Jacobian blocks
