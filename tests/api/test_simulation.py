@@ -44,7 +44,10 @@ def test_a_coupled_run_to_a_result(short_case, tmp_path):
     assert isinstance(result, turnout.Result) and result.complete
     assert calls and calls[-1][0] == calls[-1][1] == short_case.n_steps
     attrs = result.dataset.attrs
-    assert attrs["wall_s"] > 0 and attrs["n_track_dofs"] == sim.model.dofs.n_dofs
+    assert attrs["wall_s"] > 0 and attrs["fe_model_dofs"] == sim.model.dofs.n_dofs
+    # Table 3's column: fe's own dofs, the FE model's
+    assert (attrs["track_dofs"], attrs["track_dofs_kind"]) == (sim.model.dofs.n_dofs, "FE dofs")
+    assert attrs["track_dofs_text"] == f"{sim.model.dofs.n_dofs} FE dofs"
     assert result.cpu_s_per_simulated_s > 0
     summary = result.summary()
     assert summary["static_Q_N"] == pytest.approx(54_546, rel=1e-3)

@@ -11,6 +11,8 @@ from turnout.report.agreement import (
     cutoff_targets,
     peak_targets,
     relative,
+    rms_targets,
+    switch_peak_targets,
 )
 
 PANELS = {"switch panel": (0.0, 25.0), "crossing panel": (40.0, 55.0)}
@@ -44,6 +46,37 @@ def test_a_target_without_numbers_is_not_evaluated_never_passed():
     rel = {"relative to fe": {"P1": None, "P2": 0.01}}
     checks = peak_targets("through", {"modal": entry(None, 1.0, **rel)})
     assert [c["passed"] for c in checks] == [None, True]
+
+
+def test_switch_peak_and_rms_targets_at_their_limits():
+    panels = ("switch panel", "crossing panel")
+
+    def rms(left: float | None, right: float | None) -> dict:
+        return {"rms_dQ_axle1_left_rel": left, "rms_dQ_axle1_right_rel": right}
+
+    entries = {
+        "cosim": entry(
+            1.0, 1.0, **{"relative to fe": {"switch transition": 0.05}},
+            **{"switch panel": rms(0.01, 0.0501), "crossing panel": rms(0.05, 0.02)},
+        ),
+        "corunning": entry(
+            1.0, 1.0, **{"relative to fe": {"switch transition": -0.1001}},
+            **{"switch panel": rms(0.09, None), "crossing panel": rms(None, None)},
+        ),
+    }  # fmt: skip
+    switch = {c["subject"]: c for c in switch_peak_targets("diverging", entries)}
+    assert switch["cosim"]["passed"] is True and switch["corunning"]["passed"] is False
+    assert switch["cosim"]["peak"] == "switch peak" and switch["cosim"]["route"] == "diverging"
+    checks = {(c["subject"], c["peak"]): c for c in rms_targets("diverging", entries, panels)}
+    assert len(checks) == 4
+    worse = checks["cosim", "RMS switch panel"]  # the larger of the two wheels counts
+    assert worse["wheel"] == "axle1_right" and worse["passed"] is False
+    assert checks["cosim", "RMS crossing panel"]["passed"] is True  # 5 % is within 5 %
+    assert checks["corunning", "RMS switch panel"]["passed"] is True  # 10 % for corunning
+    assert checks["corunning", "RMS switch panel"]["limit"] == 0.10
+    assert checks["corunning", "RMS crossing panel"]["passed"] is None
+    no_fe = rms_targets("through", {"modal": entry(1.0, 1.0)}, panels)
+    assert [c["note"] for c in no_fe] == ["not evaluated: no fe run"] * 2
 
 
 def test_cutoff_targets_need_both_cutoffs_and_are_strict():
@@ -96,3 +129,30 @@ def test_comparison_numbers_of_synthetic_runs():
     assert rows["through modal"].startswith("P1 ") and "%" in rows["through modal"]
     missed = [k for k, v in rows.items() if v.startswith("MISSED")]
     assert len(missed) == 2 and all("modal within 5% of fe" in k for k in missed)
+    assert verdicts["cosim", "switch peak"] is True and verdicts["cosim", "RMS crossing panel"]
+    assert {c["route"] for c in numbers["targets"]} == {"through"}
+
+
+def test_targets_per_route_and_the_switch_stock_displacement():
+    routes = {
+        route: {
+            "fe": synthetic_run("fe", route=route),
+            "corunning": synthetic_run(
+                "corunning",
+                route=route,
+                switch_rel_y_m=0.2e-3,
+                bump=1.5 if route == "diverging" else 1.0,
+            ),
+        }
+        for route in ("through", "diverging")
+    }
+    numbers = comparison_numbers(routes, {}, PANELS)
+    verdicts = {(c["route"], c["peak"]): c["passed"] for c in numbers["targets"]}
+    assert verdicts["through", "P2"] is True and verdicts["diverging", "P2"] is False
+    assert verdicts["through", "RMS crossing panel"] and verdicts["diverging", "switch peak"]
+    fe = numbers["diverging"]["fe"]["switch-stock displacement"]
+    assert (fe["wheel"], fe["switch_rail"], fe["stock_rail"]) == (
+        "axle1_left", "curved_switch_rail", "straight_stock_rail",
+    )  # fmt: skip
+    corunning = numbers["diverging"]["corunning"]["switch-stock displacement"]
+    assert corunning["max_lateral_m"] == pytest.approx(0.4 * fe["max_lateral_m"])

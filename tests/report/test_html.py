@@ -40,7 +40,8 @@ def test_report_of_the_turnout_runs(tmp_path):
     assert (
         len(missed) == 1 and "P1 at the crossing, corunning" in missed[0] and "MISSED" in missed[0]
     )
-    assert text.count('<tr class="met">') == 3  # corunning P2, cut-off P1 and P2
+    # corunning P2, its switch peak and RMS of Q over both panels, cut-off P1 and P2
+    assert text.count('<tr class="met">') == 6
     numbers = json.loads((report.parent / "agreement.json").read_text())
     assert set(numbers) == {"through", "through cut-off study", "targets", "settings"}
     assert numbers["through"]["corunning"]["relative to fe"]["P1"] > 0.2
@@ -50,6 +51,31 @@ def test_report_of_the_turnout_runs(tmp_path):
     # compared with fe where both ran only: the same Q there, so no difference
     assert study["crossing panel"]["rms_dQ_axle1_right_rel"] < 1e-3
     assert any(v.startswith("MISSED") for _, v in agreement_rows(numbers))
+    # the switch rail relative to the stock rail, per run, in the numbers and in a table
+    relative = numbers["through"]["fe"]["switch-stock displacement"]
+    assert relative["switch_rail"] == "straight_switch_rail"
+    assert relative["max_lateral_m"] == pytest.approx(0.5e-3 * 85 / 60, rel=1e-3)
+    assert "switch rail relative to the stock rail" in text and "+0.71 mm" in text
+    # Table 3: the dofs each run recorded (its file's attributes), not the summary's
+    assert "<td>1234 FE dofs</td>" in text
+
+
+def test_the_effort_table_reads_each_formulations_dofs_from_its_file(tmp_path):
+    recorded = {
+        "fe": {"track_dofs": 24804, "track_dofs_kind": "FE dofs"},
+        "modal": {"track_dofs": 3625, "track_dofs_kind": "modes"},
+        "corunning": {"track_dofs": 76, "track_dofs_kind": "dofs", "track_dofs_per_wheelset": 19},
+    }
+    summaries = []
+    for name, attrs in recorded.items():
+        ds = synthetic_run(name, start_m=27.0, end_m=27.3, per_body=False)
+        ds.attrs.update(attrs)
+        summaries.append(summary(ds, f"through-{name}", tmp_path / f"{name}.nc"))
+    text = write_report(summaries, tmp_path / "out").read_text()
+    assert "<th>dofs in the track model</th>" in text
+    for cell in ("24804 FE dofs", "3625 modes", "19 per wheelset (76 in all)"):
+        assert f"<td>{cell}</td>" in text
+    assert "1234 FE dofs" not in text  # the summary's value yields to the file's
 
 
 def test_report_of_plain_line_runs_without_bodies(tmp_path):
@@ -72,13 +98,14 @@ def test_report_of_plain_line_runs_without_bodies(tmp_path):
 
 def test_effort_rows_and_the_machine(tmp_path):
     rows = effort_rows([
-        {"label": "a", "formulation": "fe", "cutoff_hz": None, "n_track_dofs": 10,
+        {"label": "a", "formulation": "fe", "cutoff_hz": None, "track_dofs": "10 FE dofs",
          "cpu_s_per_simulated_s": 3.14159, "cpu_s": 2.0, "complete": True, "wall_s": 2.5},
-        {"label": "b", "formulation": "modal", "cutoff_hz": 750.0, "n_track_dofs": 10,
+        {"label": "b", "formulation": "modal", "cutoff_hz": 750.0,
          "cpu_s_per_simulated_s": 1.0, "cpu_s": 1.0, "complete": False},
-    ])  # fmt: skip
-    assert rows[0] == ("a", "fe", "–", "10", "3.1", "2.0", "2.5", "yes")
+    ], {"b": {"n_track_dofs": 24804}})  # fmt: skip
+    assert rows[0] == ("a", "fe", "–", "10 FE dofs", "3.1", "2.0", "2.5", "yes")
     assert rows[1][2] == "750" and rows[1][6] == "–" and rows[1][7].startswith("NO")
+    assert rows[1][3] == "24804 (the FE model's)"  # a file from before runs recorded theirs
     assert total_wall_s([{"wall_s": 1.0}, {"wall_s": 2.0}]) == 3.0
     assert total_wall_s([{"wall_s": 1.0}, {}]) is None
     info = tmp_path / "cpuinfo"

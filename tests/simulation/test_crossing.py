@@ -69,3 +69,25 @@ def test_left_wheel_runs_on_the_stock_rail_and_weight_is_carried(run):
     assert left.mean() == pytest.approx(STATIC_WHEEL_LOAD_N, rel=0.05)
     # the rails carry the vehicle's weight on average over the run (vertical momentum)
     assert Q.sum(axis=1).mean() == pytest.approx(44_482 * 9.81, rel=0.02)
+
+
+def test_each_body_within_reach_has_its_displacement_touched_or_not(run):
+    from turnout.results.body_displacement import displacement_per_body
+
+    wheel = "axle1_right"
+    x = run["wheel_x"].sel(wheel=wheel).values
+    vertical = displacement_per_body(run, wheel, "z")
+    wing, nose = vertical["through_wing_rail"], vertical["crossing_rail"]
+    # the nose is within reach from its tip: its displacement there, before the wheel loads
+    # it, is what the wing rail's load presses it down through the sleepers (fe: ~0.3 mm)
+    assert np.isnan(nose[x < TIP - 0.01]).all() and np.isfinite(nose[x > TIP + 0.01]).all()
+    unloaded = (x > TIP + 0.005) & (x < TIP + 0.03) & (_body_q(run, wheel, "crossing_rail") == 0)
+    assert unloaded.any() and (nose[unloaded] > 0.1e-3).all()
+    assert (nose[unloaded] < wing[unloaded]).all()
+    # the body carrying the wheel is the one under it in rail_displacement
+    u = run["rail_displacement"].sel(wheel=wheel, direction="z").values
+    on_nose = _body_q(run, wheel, "crossing_rail") > 0.9 * run["Q"].sel(wheel=wheel).values
+    np.testing.assert_allclose(nose[on_nose], u[on_nose], rtol=1e-12)
+    lateral = displacement_per_body(run, wheel, "y")["crossing_rail"]
+    y = run["rail_displacement"].sel(wheel=wheel, direction="y").values
+    np.testing.assert_allclose(lateral[on_nose], y[on_nose], rtol=1e-12)  # right: + outwards

@@ -19,7 +19,7 @@ from turnout.api.result import Result
 from turnout.errors import TurnoutError
 from turnout.fe.model import FEModel
 from turnout.progress import Progress, ProgressArgument, reporting
-from turnout.results.simulation import simulation_dataset
+from turnout.results.simulation import dofs_attributes, simulation_dataset
 from turnout.simulation.case import Case, load_case
 from turnout.simulation.run import Runner, build_simulation
 from turnout.track.base import TrackFormulation
@@ -44,7 +44,11 @@ def _step(parts: Parts, progress: Progress | None) -> Record:
 
 def _dataset(record: Record, parts: Parts, attrs: Mapping[str, Any]) -> Any:
     """The record as the run's dataset."""
-    extra = {"n_track_dofs": parts.model.dofs.n_dofs, **attrs}
+    try:
+        size = dofs_attributes(parts.track.dofs(int(parts.vehicle.axle_offsets.size)))
+    except NotImplementedError:  # a formulation that does not say its size: the report says "–"
+        size = {}
+    extra = {**size, "fe_model_dofs": parts.model.dofs.n_dofs, **attrs}
     return simulation_dataset(record, parts.case, parts.vehicle.axle_offsets, extra)
 
 

@@ -122,7 +122,6 @@ def run_task(task: Task) -> dict[str, Any]:
     (``wall_s``: wall time of the time stepping [s], like ``cpu_s`` without the build)."""
     with Simulation(task.case) as sim:
         result = sim.run(attrs={"label": task.label, "route": task.route})
-        n_dofs = sim.model.dofs.n_dofs
     result.save(task.output)
     attrs = result.dataset.attrs
     return {
@@ -134,7 +133,7 @@ def run_task(task: Task) -> dict[str, Any]:
         "complete": result.complete,
         "cpu_s": float(attrs["cpu_s"]),
         "cpu_s_per_simulated_s": result.cpu_s_per_simulated_s,
-        "n_track_dofs": n_dofs,
+        "track_dofs": attrs.get("track_dofs_text"),
         "wall_s": float(attrs["wall_s"]),
     }
 

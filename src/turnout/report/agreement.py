@@ -5,14 +5,18 @@ fractions (0.05 = 5 %). The numbers are plain dicts and lists (they go to ``agre
 
 ``numbers[route][formulation]`` (and ``numbers[f"{route} cut-off study"][f"{cutoff:g} Hz"]``)
 holds per panel the peak Q and RMS difference to fe of both leading wheels, the ``crossing``
-peaks P1 and P2 (:mod:`turnout.report.peaks`), the ``switch transition`` peak, and the
-``relative to fe`` difference of each peak; ``numbers["targets"]`` the checks of the targets
-with pass/fail; ``numbers["settings"]`` what the peaks were taken with.
+peaks P1 and P2 (:mod:`turnout.report.peaks`), the ``switch transition`` peak, the
+``relative to fe`` difference of each peak and the ``switch-stock displacement`` (the switch
+rail's displacement relative to the stock rail under the wheel that meets both:
+:func:`~turnout.results.body_displacement.switch_stock_displacement`, None where the run did
+not record it); ``numbers["targets"]`` the checks of the targets with pass/fail (P1, P2, the
+switch peak and the RMS difference of Q over each panel, per formulation and route);
+``numbers["settings"]`` what the peaks were taken with.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -26,6 +30,7 @@ from turnout.report.peaks import (
     crossing_peaks,
     switch_peak,
 )
+from turnout.results.body_displacement import switch_stock_displacement
 
 LEADING = ("axle1_left", "axle1_right")
 """The wheels of the leading wheelset."""
@@ -93,6 +98,10 @@ def run_agreement(
     }
     entry["crossing"] = crossing_peaks(ds, wheel, nose_tip_x_m=nose_tip_x_m)
     entry["switch transition"] = switch_peak(ds, wheel, panels["switch panel"])
+    relative_displacement = switch_stock_displacement(ds, wheel, panels["switch panel"])
+    entry["switch-stock displacement"] = (
+        None if relative_displacement is None else relative_displacement.to_dict()
+    )
     return entry
 
 
@@ -131,7 +140,7 @@ def route_agreement(
 
 
 def _check(
-    where: Mapping[str, str], target: str, value: float | None, limit: float, *, strict: bool,
+    where: Mapping[str, Any], target: str, value: float | None, limit: float, *, strict: bool,
     missing: str,
 ) -> dict[str, Any]:  # fmt: skip
     """One target check: ``where`` (route, subject, peak), its text, the difference found, its
@@ -160,6 +169,60 @@ def peak_targets(route: str, entries: Mapping[str, Mapping[str, Any]]) -> list[d
             where = {"route": route, "subject": name, "peak": peak}
             checks.append(_check(where, target, value, limit, strict=False, missing=missing))
     return checks
+
+
+def switch_peak_targets(
+    route: str, entries: Mapping[str, Mapping[str, Any]]
+) -> list[dict[str, Any]]:
+    """The target checks of the switch-panel peak of Q against fe, with the bounds of
+    :data:`PEAK_TOLERANCE`; ``peak`` "switch peak"."""
+    checks = []
+    for name, limit in PEAK_TOLERANCE.items():
+        if name not in entries:
+            continue
+        rel = entries[name].get("relative to fe")
+        missing = "no fe run" if rel is None else "no peak (a run misses the switch panel)"
+        target = f"switch-panel peak, {name} within {limit:.0%} of fe"
+        value = None if rel is None else rel.get("switch transition")
+        where = {"route": route, "subject": name, "peak": "switch peak"}
+        checks.append(_check(where, target, value, limit, strict=False, missing=missing))
+    return checks
+
+
+def rms_targets(
+    route: str, entries: Mapping[str, Mapping[str, Any]], panels: Sequence[str]
+) -> list[dict[str, Any]]:
+    """The target checks of the RMS difference of Q to fe over each of ``panels``, relative
+    to fe's static wheel load, with the bounds of :data:`PEAK_TOLERANCE`: the larger of the
+    two leading wheels' (named in ``wheel``); ``peak`` "RMS <panel>"."""
+    checks = []
+    for name, limit in PEAK_TOLERANCE.items():
+        if name not in entries:
+            continue
+        has_fe = entries[name].get("relative to fe") is not None
+        for panel in panels:
+            figures = entries[name].get(panel, {})
+            found = {w: figures.get(f"rms_dQ_{w}_rel") for w in LEADING}
+            values = {w: v for w, v in found.items() if v is not None}
+            wheel = max(values, key=lambda w: values[w]) if values else None
+            target = f"RMS of Q over the {panel}, {name} within {limit:.0%} of the static load"
+            where = {"route": route, "subject": name, "peak": f"RMS {panel}", "wheel": wheel}
+            missing = "no fe run" if not has_fe else "the runs do not share the panel"
+            value = None if wheel is None else values[wheel]
+            checks.append(_check(where, target, value, limit, strict=False, missing=missing))
+    return checks
+
+
+def route_targets(
+    route: str, entries: Mapping[str, Mapping[str, Any]], panels: Sequence[str]
+) -> list[dict[str, Any]]:
+    """Every target check of one route: P1 and P2 at the crossing, the switch-panel peak and
+    the RMS of Q over each panel, per formulation against fe."""
+    return [
+        *peak_targets(route, entries),
+        *switch_peak_targets(route, entries),
+        *rms_targets(route, entries, panels),
+    ]
 
 
 def cutoff_targets(route: str, entries: Mapping[str, Mapping[str, Any]]) -> list[dict[str, Any]]:
@@ -196,7 +259,7 @@ def comparison_numbers(
     checks: list[dict[str, Any]] = []
     for route, runs in routes.items():
         numbers[route] = route_agreement(runs, route, panels, nose_tip_x_m=nose_tip_x_m)
-        checks += peak_targets(route, numbers[route])
+        checks += route_targets(route, numbers[route], list(panels))
     for route, by_cutoff in cutoffs.items():
         if not by_cutoff:
             continue

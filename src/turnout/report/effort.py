@@ -8,6 +8,8 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from turnout.results.simulation import dofs_of
+
 CPUINFO = Path("/proc/cpuinfo")
 
 
@@ -35,19 +37,37 @@ def _seconds(value: Any, digits: int = 1) -> str:
 
 
 EFFORT_HEADER = (
-    "run", "formulation", "modal cut-off [Hz]", "track dofs", "CPU s per simulated s", "CPU s",
-    "wall s", "complete",
+    "run", "formulation", "modal cut-off [Hz]", "dofs in the track model",
+    "CPU s per simulated s", "CPU s", "wall s", "complete",
 )  # fmt: skip
 
 
-def effort_rows(summaries: Sequence[Mapping[str, Any]]) -> list[tuple[str, ...]]:
-    """One row of text per run (columns as :data:`EFFORT_HEADER`); ``wall_s`` is optional."""
+def dofs_text(summary: Mapping[str, Any], attrs: Mapping[str, Any] | None = None) -> str:
+    """The run's "dofs in the track model" (the formulation's own: FE dofs, modes, dofs per
+    wheelset) from its result's ``attrs`` where given, else its summary's ``track_dofs``; a
+    file from before the runs recorded it gives the FE model's dofs, so named."""
+    dofs = None if attrs is None else dofs_of(attrs)
+    if dofs is not None:
+        return dofs.text()
+    if summary.get("track_dofs") is not None:
+        return str(summary["track_dofs"])
+    if attrs is not None and "n_track_dofs" in attrs:
+        return f"{int(attrs['n_track_dofs'])} (the FE model's)"
+    return "–"
+
+
+def effort_rows(
+    summaries: Sequence[Mapping[str, Any]], attrs: Mapping[str, Mapping[str, Any]] | None = None
+) -> list[tuple[str, ...]]:
+    """One row of text per run (columns as :data:`EFFORT_HEADER`); ``wall_s`` is optional;
+    ``attrs`` the runs' result attributes by label, where the dofs are read first."""
+    attrs = attrs or {}
     return [
         (
             str(s["label"]),
             str(s["formulation"]),
             "–" if s.get("cutoff_hz") is None else f"{s['cutoff_hz']:g}",
-            str(s["n_track_dofs"]),
+            dofs_text(s, attrs.get(str(s["label"]))),
             _seconds(s["cpu_s_per_simulated_s"]),
             _seconds(s["cpu_s"]),
             _seconds(s.get("wall_s")),

@@ -17,12 +17,19 @@ import xarray as xr
 
 from turnout.atomic import write_text
 from turnout.plots._common import save_png
+from turnout.plots.body_displacement import plot_displacement_per_body
 from turnout.plots.body_forces import plot_forces_per_body
-from turnout.plots.forces import plot_rail_displacement, plot_wheel_force
+from turnout.plots.forces import plot_wheel_force
 from turnout.report.agreement import CROSSING_WHEEL, comparison_numbers
 from turnout.report.effort import EFFORT_HEADER, effort_rows, machine, total_wall_s
 from turnout.report.peaks import CROSSING_PANEL_M, NOSE_TIP_X_M, SWITCH_PANEL_M
-from turnout.report.tables import html_table, peaks_table, rms_table, targets_table
+from turnout.report.tables import (
+    html_table,
+    peaks_table,
+    relative_displacement_table,
+    rms_table,
+    targets_table,
+)
 from turnout.results.netcdf import read_dataset
 
 PANELS = {"switch panel": SWITCH_PANEL_M, "crossing panel": CROSSING_PANEL_M}
@@ -67,9 +74,9 @@ def panel_limits(
 
 
 def route_figures(route: str, runs: Mapping[str, xr.Dataset], out: Path) -> list[Figure]:
-    """Per panel: Q and Y per rail body (Figs 8, 9 / 11, 12) and the rail displacement
-    (Figs 10, 13, 14) of the leading wheelset; one figure of the whole run where the runs do
-    not reach the panels."""
+    """Per panel: Q and Y per rail body (Figs 8, 9 / 11, 12) and the displacement of each rail
+    body (Figs 10, 13, 14) under the leading wheelset; one figure of the whole run where the
+    runs do not reach the panels."""
     figures: list[Figure] = []
     for name, span in PANELS.items():
         limits = panel_limits(runs, span)
@@ -81,14 +88,15 @@ def route_figures(route: str, runs: Mapping[str, xr.Dataset], out: Path) -> list
             title=f"{route} route, {where}: Q and Y per rail body, leading wheelset",
         )  # fmt: skip
         save_png(forces, out / f"{stem}_forces.png")
-        displacement = plot_rail_displacement(
+        displacement = plot_displacement_per_body(
             runs, xlim=limits,
-            title=f"{route} route, {where}: rail displacement under the leading wheelset",
+            title=f"{route} route, {where}: displacement of each rail body under the leading "
+            "wheelset (lateral + away from the track centreline)",
         )  # fmt: skip
         save_png(displacement, out / f"{stem}_rail_displacement.png")
         figures += [
             (f"{route} route, {where}: Q and Y per rail body (Figs {figs})", f"{stem}_forces.png"),
-            (f"{route} route, {where}: rail displacement (Figs 10, 13, 14)",
+            (f"{route} route, {where}: rail displacement per rail body (Figs 10, 13, 14)",
              f"{stem}_rail_displacement.png"),
         ]  # fmt: skip
         if limits is None:
@@ -136,7 +144,8 @@ def write_report(
             figures.append(cutoff_figure(route, cutoffs[route], runs.get("fe"), out))
     numbers = comparison_numbers(routes, cutoffs, PANELS, nose_tip_x_m=nose_tip_x_m)
     write_text(json.dumps(numbers, indent=2) + "\n", out / "agreement.json")
-    write_text(page(summaries, figures, numbers, wall_s), out / "report.html")
+    attrs = {label: ds.attrs for label, ds in data.items()}
+    write_text(page(summaries, figures, numbers, wall_s, attrs), out / "report.html")
     return out / "report.html"
 
 
@@ -167,7 +176,14 @@ def _agreement_html(numbers: Mapping[str, Any]) -> str:
         f"P2: maximum in the same stretch of Q low-pass filtered "
         f"({html.escape(settings['P2_lowpass'])}). Switch peak: maximum Q of the same wheel "
         "over the switch panel. Differences relative to fe; RMS differences of Q to fe "
-        "(interpolated on fe's positions) relative to fe's static wheel load.</p>",
+        "(interpolated on fe's positions) relative to fe's static wheel load. Targets per "
+        "route and formulation: P1, P2 and the switch peak within 5 % of fe (cosim, modal, "
+        "modal-complex) or 10 % (corunning), and the RMS difference of Q over each panel "
+        "(the larger of the leading wheels') within the same fraction of the static load. "
+        "Switch–stock: the switch rail's displacement relative to the stock rail under the "
+        "wheel meeting both (switch − stock, lateral + away from the track centreline: "
+        "positive where the switch rail closes on the stock rail; the paper finds 1 mm of "
+        "interpenetration on the diverging route).</p>",
         "<h3>Targets</h3>",
         targets_table(numbers["targets"]) if numbers["targets"] else "<p>No targets apply.</p>",
     ]
@@ -177,6 +193,11 @@ def _agreement_html(numbers: Mapping[str, Any]) -> str:
             continue
         parts += [f"<h3>{html.escape(group)}: peaks of Q</h3>", peaks_table(entries)]
         parts += [f"<h3>{html.escape(group)}: per panel</h3>", rms_table(entries, panels)]
+        if any(e.get("switch-stock displacement") for e in entries.values()):
+            parts += [
+                f"<h3>{html.escape(group)}: switch rail relative to the stock rail</h3>",
+                relative_displacement_table(entries),
+            ]
     return "\n".join(parts)
 
 
@@ -185,8 +206,10 @@ def page(
     figures: Sequence[Figure],
     numbers: Mapping[str, Any],
     wall_s: float | None = None,
+    attrs: Mapping[str, Mapping[str, Any]] | None = None,
 ) -> str:
-    """The report's HTML: effort, agreement, figures (by relative path), no scripts."""
+    """The report's HTML: effort (the dofs from the runs' result ``attrs`` by label where
+    given), agreement, figures (by relative path), no scripts."""
     images = "\n".join(
         f'<figure><img src="{html.escape(path)}" alt="{html.escape(caption)}">'
         f"<figcaption>{html.escape(caption)}</figcaption></figure>"
@@ -200,7 +223,7 @@ def page(
 <p>The Manchester Benchmark passenger vehicle and the same contact for every track formulation.
 Machine that wrote this report: {html.escape(machine())}.</p>
 <h2>Computational effort (Table 3)</h2>
-{html_table(EFFORT_HEADER, effort_rows(summaries))}
+{html_table(EFFORT_HEADER, effort_rows(summaries, attrs))}
 {_wall_text(summaries, wall_s)}
 <h2>Agreement</h2>
 {_agreement_html(numbers)}

@@ -79,3 +79,31 @@ def targets_table(checks: Sequence[Mapping[str, Any]]) -> str:
         passed = check["passed"]
         classes.append("none" if passed is None else ("met" if passed else "missed"))
     return html_table(("route", "target", "difference", "limit", "result"), rows, classes)
+
+
+def _mm(value: float | None) -> str:
+    return "–" if value is None else f"{1e3 * value:+.2f} mm"
+
+
+def relative_displacement_table(entries: Mapping[str, Mapping[str, Any]]) -> str:
+    """Per run: the switch rail's displacement relative to the stock rail under the wheel
+    meeting both (largest relative lateral displacement, switch − stock, + outwards, and where;
+    largest magnitudes lateral and vertical) [mm]."""
+    header = (
+        "run", "wheel", "switch rail", "stock rail", "max lateral (switch − stock)", "at x [m]",
+        "max |lateral|", "max |vertical|", "both within reach [m]",
+    )  # fmt: skip
+    rows = []
+    for label, entry in entries.items():
+        found = entry.get("switch-stock displacement")
+        if not found:
+            rows.append((label, *("–",) * (len(header) - 1)))
+            continue
+        lo, hi = found["x_range_m"]
+        rows.append((
+            label, found["wheel"], found["switch_rail"], found["stock_rail"],
+            _mm(found["max_lateral_m"]), _x(found["max_lateral_x_m"]),
+            _mm(found["max_abs_lateral_m"]).lstrip("+"),
+            _mm(found["max_abs_vertical_m"]).lstrip("+"), f"{lo:.2f} – {hi:.2f}",
+        ))  # fmt: skip
+    return html_table(header, rows)

@@ -12,6 +12,7 @@ curve) and the rail body carrying it. Units in each variable's ``units`` attribu
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -19,6 +20,7 @@ import xarray as xr
 
 from turnout.simulation.case import Case
 from turnout.simulation.engine import Record
+from turnout.track.base import TrackDofs
 from turnout.vehicle import dof_names
 
 WHEELS = tuple(f"axle{a}_{side}" for a in range(1, 5) for side in ("left", "right"))
@@ -76,7 +78,15 @@ def simulation_dataset(
                 np.asarray(record.pair_body).reshape(-1, len(WHEELS), 2),
                 slot,
                 "1",
-                "index into the attribute rail_bodies of each body touched (-1: none)",
+                "index into the attribute rail_bodies of each body within the wheel's reach "
+                "(-1: none)",
+            ),
+            "rail_displacement_body": var(
+                _per_body(record),
+                (*slot, "direction"),
+                "m",
+                "displacement of each rail body within the wheel's reach at its x, touched or "
+                "not (y right, z down; NaN where the slot is empty)",
             ),
         },
         coords={
@@ -110,3 +120,31 @@ def simulation_dataset(
         **(extra or {}),
     }
     return ds
+
+
+def dofs_attributes(dofs: TrackDofs) -> dict[str, Any]:
+    """A run's track size as dataset attributes: ``track_dofs`` (in all), ``track_dofs_kind``,
+    ``track_dofs_per_wheelset`` (0 for a stationary model) and ``track_dofs_text``."""
+    return {
+        "track_dofs": int(dofs.count),
+        "track_dofs_kind": dofs.kind,
+        "track_dofs_per_wheelset": int(dofs.per_wheelset or 0),
+        "track_dofs_text": dofs.text(),
+    }
+
+
+def dofs_of(attrs: Mapping[str, Any]) -> TrackDofs | None:
+    """The track size recorded in a run's ``attrs`` (:func:`dofs_attributes`), None in a file
+    written before runs recorded it."""
+    if "track_dofs" not in attrs or "track_dofs_kind" not in attrs:
+        return None
+    per_wheelset = int(attrs.get("track_dofs_per_wheelset", 0))
+    return TrackDofs(int(attrs["track_dofs"]), str(attrs["track_dofs_kind"]), per_wheelset or None)
+
+
+def _per_body(record: Record) -> np.ndarray:
+    """(time, wheel, slot, direction) rail displacement of each slot's body, NaN where empty."""
+    u = np.array(record.pair_u, dtype=float)
+    empty = np.asarray(record.pair_body).reshape(u.shape[:3]) < 0
+    u[empty] = np.nan
+    return u

@@ -371,7 +371,7 @@ def _recording(rows: int, st: LoopState) -> Recording:
         np.zeros((rows, n_w)), np.zeros((rows, n_w, 2)), np.zeros((rows, n_w, 2)),
         np.zeros((rows, n_w, 2, 3)), np.zeros((rows, n_w, 2)), np.zeros((rows, st.q.size)),
         np.zeros((rows, n_w), np.int64), np.zeros((rows, n_w, 2)), np.zeros((rows, n_w, 2)),
-        np.zeros((rows, 2 * n_w), np.int64), np.zeros(1, np.int64),
+        np.zeros((rows, 2 * n_w), np.int64), np.zeros((rows, n_w, 2, 2)), np.zeros(1, np.int64),
     )  # fmt: skip
 
 

@@ -161,7 +161,9 @@ class Recording(NamedTuple):
     Per wheel (axle 1 left, axle 1 right, …): ``Q``, ``Y`` [N], per contact candidate (tread,
     flange) ``normal`` [N], ``contact_y`` [m], ``creepage`` (ξx, ξy, spin), ``rail_u`` (y, z)
     [m] under the wheel's dominant pair, ``body`` its rail body (index into the route's
-    bodies); per wheel and slot ``pair_Q``, ``pair_Y`` [N]; per pair ``pair_body`` (−1: none).
+    bodies); per wheel and slot ``pair_Q``, ``pair_Y`` [N] and ``pair_u`` (y, z) [m], the rail
+    displacement of the slot's body at the wheel's x (the track's at every pair, touched or
+    not; an empty slot repeats the other's); per pair ``pair_body`` (−1: none).
     """
 
     time_s: FloatArray
@@ -178,6 +180,7 @@ class Recording(NamedTuple):
     pair_Q: FloatArray
     pair_Y: FloatArray
     pair_body: IntArray
+    pair_u: FloatArray
     filled: IntArray
 
 
@@ -388,6 +391,8 @@ def record(st, rec):
             rec.pair_Q[i, w, k] = st.total[p, T_Q]
             rec.pair_Y[i, w, k] = st.total[p, T_Y]
             rec.pair_body[i, p] = st.body[p] if st.active[p] else -1
+            for c in range(2):
+                rec.pair_u[i, w, k, c] = st.rail_u[p, c]
     rec.q[i] = st.q
     rec.filled[0] = i + 1
 

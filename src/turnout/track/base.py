@@ -116,6 +116,40 @@ class RailState:
     velocity: FloatArray
 
 
+POINTS_PER_WHEELSET = 4
+"""Contact points the loop gives the track per wheelset: two wheels, two pairs each."""
+
+
+@dataclass(frozen=True)
+class TrackDofs:
+    """The size of a formulation's own track model: the paper's Table 3 column "dofs in the
+    track model formulation" (:meth:`TrackFormulation.dofs`).
+
+    Attributes:
+        count: the model's degrees of freedom in all: its FE dofs, its modal coordinates, or
+            ``per_wheelset`` times the vehicle's wheelsets.
+        kind: what they are: ``"FE dofs"``, ``"modes"`` or ``"dofs"`` (a model moving with
+            the wheelsets).
+        per_wheelset: the dofs of the track model that moves with each wheelset (co-running),
+            None for a stationary (structural) model.
+    """
+
+    count: int
+    kind: str
+    per_wheelset: int | None = None
+
+    @classmethod
+    def moving(cls, per_wheelset: int, n_wheelsets: int) -> TrackDofs:
+        """A model of ``per_wheelset`` dofs under each of ``n_wheelsets`` wheelsets."""
+        return cls(int(per_wheelset) * int(n_wheelsets), "dofs", int(per_wheelset))
+
+    def text(self) -> str:
+        """In words: "24804 FE dofs", "3625 modes", "19 per wheelset (76 in all)"."""
+        if self.per_wheelset is not None:
+            return f"{self.per_wheelset} per wheelset ({self.count} in all)"
+        return f"{self.count} {self.kind}"
+
+
 class TrackFormulation(ABC):
     """One track model behind the contract; the simulation loop never asks which one it is."""
 
@@ -157,6 +191,33 @@ class TrackFormulation(ABC):
         """(n_f, 2n, 2n) receptance [m/N] between the points, rows and columns (y₀, z₀, …):
         the formulation's own frequency response, e^{iωt} convention as the FE receptance."""
         raise NotImplementedError(f"{self.name} has no frequency response of its own")
+
+    # -- size (Table 3) ------------------------------------------------------------------------
+    @property
+    def dofs_per_wheelset(self) -> int | None:
+        """The dofs of the track model that moves with each wheelset (a co-running section:
+        the paper's 19 for two rails), None for a stationary (structural) model."""
+        return None
+
+    def dofs(self, n_wheelsets: int) -> TrackDofs:
+        """The size of the track model this formulation integrates, under a vehicle of
+        ``n_wheelsets`` wheelsets (the paper's Table 3). A stationary model says its own (the
+        FE dofs of ``fe`` and ``cosim``); the default answers for the others from what they
+        expose: :attr:`dofs_per_wheelset` (a model moving with each wheelset), ``n_modes``
+        (modal coordinates), or ``n_dofs`` over ``n_points`` (one chain per contact point:
+        :data:`POINTS_PER_WHEELSET` points per wheelset)."""
+        per_wheelset = self.dofs_per_wheelset
+        if per_wheelset is not None:
+            return TrackDofs.moving(per_wheelset, n_wheelsets)
+        n_modes = getattr(self, "n_modes", None)
+        if isinstance(n_modes, int | np.integer):
+            return TrackDofs(int(n_modes), "modes")
+        n_dofs, n_points = getattr(self, "n_dofs", None), getattr(self, "n_points", None)
+        if isinstance(n_dofs, int | np.integer) and isinstance(n_points, int | np.integer):
+            if n_points > 0 and n_dofs % n_points == 0:
+                per_point = int(n_dofs) // int(n_points)
+                return TrackDofs.moving(per_point * POINTS_PER_WHEELSET, n_wheelsets)
+        raise NotImplementedError(f"{self.name or type(self).__name__} does not say its dofs")
 
     def channels(self) -> dict[str, FloatArray]:
         """Extra quantities worth recording (sleeper or ballast forces where modelled)."""

@@ -104,6 +104,7 @@ from turnout.track.base import (
     ContactPoints,
     FloatArray,
     RailState,
+    TrackDofs,
     TrackFormulation,
     advance_kernel,
     register_kernel,
@@ -176,6 +177,10 @@ class FECoSimulation(TrackFormulation):
         self._kernel: CoSimulationKernel | None = None
 
     # -- contract -------------------------------------------------------------------------------
+    def dofs(self, n_wheelsets: int) -> TrackDofs:
+        """The FE model's dofs, integrated on the track side (Table 3)."""
+        return TrackDofs(int(self.model.dofs.n_dofs), "FE dofs")
+
     def static(self, points: ContactPoints, forces: FloatArray) -> None:
         _, _, slot_u, slot_v = self.channel.request("static", points, forces)
         self._exchanged += 1

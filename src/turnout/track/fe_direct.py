@@ -28,6 +28,7 @@ from turnout.track.base import (
     FloatArray,
     IntArray,
     RailState,
+    TrackDofs,
     TrackFormulation,
     advance_kernel,
     predict_kernel,
@@ -195,6 +196,10 @@ class FEDirect(TrackFormulation):
         self._step: tuple[ContactPoints, FloatArray, FloatArray] | None = None
 
     # -- contract -------------------------------------------------------------------------------
+    def dofs(self, n_wheelsets: int) -> TrackDofs:
+        """The FE model's dofs (Table 3)."""
+        return TrackDofs(int(self.matrices.n_dofs), "FE dofs")
+
     def static(self, points: ContactPoints, forces: FloatArray) -> None:
         self._f[:] = self.load_map(points).scatter(as_vector(forces))
         self.u[:] = factorize_spd(self.matrices.K).solve(self._f)
