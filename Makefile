@@ -12,10 +12,11 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e ".[test]"
 	touch $(STAMP)
 
-## Main job: every track formulation coupled to the vehicle on the through route, side by side
-## (and the modal cut-off study), on Dask: results/*.nc, results/report.html with its figures
+## Main job: every track formulation coupled to the vehicle on both routes, side by side (and
+## the modal cut-off study on the through route), on Dask: results/*.nc, one results/report.html
+## with its figures and the agreement targets checked per route
 run: $(STAMP)
-	$(BIN)/turnout compare --route through --out results
+	$(BIN)/turnout compare --route both --out results
 
 ## Lint, type-check and the test suite (slow checks excluded)
 test: $(STAMP) lint
