@@ -34,15 +34,12 @@ from turnout.track.base import (
     predict_kernel,
     register_kernel,
 )
+from turnout.track.influence import InfluencePool, column_value, stretch_dofs
 from turnout.track.integrators import GeneralizedAlpha
 from turnout.track.loads import LoadMap, PointMapper, as_vector, interpolation_matrix
 from turnout.track.points import PointArrays, point_arrays
 from turnout.track.slots import Slots, make_slots, map_slots, slot_loads, slot_motion, slot_outputs
 from turnout.validation import require_positive
-
-_TRUNCATION = 1e-14
-"""Entries of an influence column below this fraction of its largest are dropped."""
-
 
 class FEKernel(NamedTuple):
     """The compiled step's state of :class:`FEDirect` (views of its arrays).
@@ -73,17 +70,6 @@ class FEKernel(NamedTuple):
 
 
 @numba.njit(cache=True, nogil=True)
-def _column_value(k, column, dof):
-    """Entry ``dof`` of the influence column ``column`` (0 outside its kept rows)."""
-    start = k.col_start[column]
-    rows = k.pool_idx[start : start + k.col_len[column]]
-    at = np.searchsorted(rows, dof)
-    if at < rows.size and rows[at] == dof:
-        return k.pool_val[start + at]
-    return 0.0
-
-
-@numba.njit(cache=True, nogil=True)
 def fe_predict(k, body, x, active, u, c):
     """The compiled contract's prediction (:mod:`turnout.track.base`) of :class:`FEDirect`."""
     sl = k.slots
@@ -95,7 +81,10 @@ def fe_predict(k, body, x, active, u, c):
         for s in range(slots):
             if sl.source[s] < 0:
                 for t in range(slots):
-                    value = _column_value(k, sl.slot_dofs[t], sl.slot_dofs[s])
+                    value = column_value(
+                        k.col_start, k.col_len, k.pool_idx, k.pool_val, sl.slot_dofs[t],
+                        sl.slot_dofs[s],
+                    )  # fmt: skip
                     sl.block[s, t] = value
                     sl.block[t, s] = value
     dt, beta, gamma = k.scheme[0], k.scheme[1], k.scheme[2]
@@ -187,11 +176,7 @@ class FEDirect(TrackFormulation):
         self._work = np.zeros((4, n))
         self._u_free = np.zeros(n)
         self._u_new = np.zeros(n)
-        self._col_start = np.full(n, -1, dtype=np.int64)
-        self._col_len = np.zeros(n, dtype=np.int64)
-        self._pool_idx = np.zeros(0, dtype=np.int64)
-        self._pool_val = np.zeros(0)
-        self._pool_used = 0
+        self._pool = InfluencePool(n, factor.solve, scale=1.0 - self.scheme.alpha_f)
         self._kernel: FEKernel | None = None
         self._step: tuple[ContactPoints, FloatArray, FloatArray] | None = None
 
@@ -274,36 +259,25 @@ class FEDirect(TrackFormulation):
 
     def influence_column(self, dof: int) -> tuple[IntArray, FloatArray]:
         """(rows, values) of the kept column of (1 − αf) A⁻¹ for ``dof``."""
-        self._ensure_columns(np.array([dof]))
-        start, length = int(self._col_start[dof]), int(self._col_len[dof])
-        return self._pool_idx[start : start + length], self._pool_val[start : start + length]
+        return self._pool.column(dof)
 
     # -- compiled step ---------------------------------------------------------------------------
     def kernel(self, n_points: int = 16) -> FEKernel:
         k = self._kernel
-        if k is not None and k.slots.selected.size >= n_points and k.pool_idx is self._pool_idx:
+        if k is not None and k.slots.selected.size >= n_points and k.pool_idx is self._pool.idx:
             return k
         slots = k.slots if k is not None and k.slots.selected.size >= n_points else None
         M, C, K = self._csr
         self._kernel = FEKernel(
             slots or make_slots(self._mapper.tables, n_points), M, C, K, self._ldlt,
             self._coefficients, self.u, self.v, self.a, self._f, self._work, self._u_free,
-            self._u_new, self._col_start, self._col_len, self._pool_idx, self._pool_val,
+            self._u_new, *self._pool.arrays(),
         )  # fmt: skip
         return self._kernel
 
     def prepare(self, body: IntArray, x_min: FloatArray, x_max: FloatArray) -> None:
         """Influence columns of every rail dof of the elements within the stretches."""
-        tables = self._mapper.tables
-        dofs = []
-        for b, lo, hi in zip(body.tolist(), x_min.tolist(), x_max.tolist(), strict=True):
-            s = tables.s[tables.offsets[b] : tables.offsets[b + 1]]
-            first = max(int(np.searchsorted(s, lo, side="right")) - 1, 0)
-            last = min(int(np.searchsorted(s, hi, side="left")), s.size - 1)
-            nodes = np.arange(tables.offsets[b] + first, tables.offsets[b] + last + 1)
-            dofs.append(tables.dofs[:, nodes].ravel())
-        if dofs:
-            self._ensure_columns(np.concatenate(dofs))
+        self._pool.ensure(stretch_dofs(self._mapper.tables, body, x_min, x_max))
 
     # -- internals ------------------------------------------------------------------------------
     def _arrays(self, points: ContactPoints) -> PointArrays:
@@ -322,32 +296,4 @@ class FEDirect(TrackFormulation):
 
     def _ensure_columns(self, dofs: IntArray) -> None:
         """Solve the influence columns of ``dofs`` not made yet and add them to the pool."""
-        missing = np.unique(dofs[self._col_start[dofs] < 0])
-        if missing.size == 0:
-            return
-        n = self.matrices.n_dofs
-        scale = 1.0 - self.scheme.alpha_f
-        for chunk in np.array_split(missing, max(1, missing.size // 64)):
-            E = np.zeros((n, chunk.size))
-            E[chunk, np.arange(chunk.size)] = 1.0
-            Z = scale * self._solve(E).reshape(n, chunk.size)
-            for j, dof in enumerate(chunk.tolist()):
-                column = Z[:, j]
-                keep = np.flatnonzero(np.abs(column) > _TRUNCATION * np.abs(column).max())
-                self._append(dof, keep, column[keep])
-
-    def _append(self, dof: int, rows: IntArray, values: FloatArray) -> None:
-        end = self._pool_used + rows.size
-        if end > self._pool_idx.size:  # grow geometrically; the kernel state is remade
-            size = max(2 * self._pool_idx.size, end, 1 << 16)
-            self._pool_idx = np.concatenate(
-                [self._pool_idx[: self._pool_used], np.zeros(size - self._pool_used, np.int64)]
-            )
-            self._pool_val = np.concatenate(
-                [self._pool_val[: self._pool_used], np.zeros(size - self._pool_used)]
-            )
-        self._pool_idx[self._pool_used : end] = rows
-        self._pool_val[self._pool_used : end] = values
-        self._col_start[dof] = self._pool_used
-        self._col_len[dof] = rows.size
-        self._pool_used = end
+        self._pool.ensure(dofs)
