@@ -129,6 +129,13 @@ class TurnoutDesign(TrackDesign):
         check_rail_before / check_rail_after: check rail extent around the crossing point [m].
         switch_node_position: x of the named node ``switch`` on the straight stock rail [m].
         crossing_node_position: x of the named node ``crossing`` on the crossing rail [m].
+        window: (start, end) of model x [m], rounded to whole sleeper spans: only this stretch
+            of the layout (turnout and extensions) is modelled, every rail body cut at its ends
+            and the sleepers outside left out, so the rails end half a span beyond the last
+            sleeper as at the model's ends; a named node outside it is not defined. None (the
+            default): the whole layout. A short model of one panel with the rails, sleepers and
+            rail sections it has in the whole turnout, for checks whose modes must take seconds
+            (``tests/simulation/test_formulation_agreement.py``).
     """
 
     radius: float = 760.0
@@ -146,6 +153,7 @@ class TurnoutDesign(TrackDesign):
     check_rail_after: float = 3.0
     switch_node_position: float = 7.5
     crossing_node_position: float = 47.1
+    window: tuple[float, float] | None = None
     switch_rail: BeamSection = field(default_factory=switch_rail_60e1a1)
     switch_rail_taper: SwitchRailTaper = field(default_factory=SwitchRailTaper)
     crossing_rail: BeamSection = field(default_factory=lambda: rail_60e1().scaled("crossing", 3.0))
@@ -180,11 +188,27 @@ class TurnoutDesign(TrackDesign):
                 self.switch_rail_length,
                 f"shorter than the distance to the crossing throat ({self.knuckle_position:.2f} m)",
             )
+        if self.window is not None:
+            set_validated(self, "window", self._checked_window(self.window))
         end = self.crossing_point + self.nose_offset + self.crossing_length
         if end >= self.length:
             raise InputError(
                 "turnout_length", self.turnout_length, f"longer than the crossing end {end:.2f} m"
             )
+
+    def _checked_window(self, window: object) -> tuple[float, float]:
+        allowed = "(start, end) of model x [m], start < end, at least one sleeper span apart"
+        if isinstance(window, str) or not isinstance(window, tuple | list) or len(window) != 2:
+            raise InputError("window", window, allowed)
+        try:
+            start, end = (float(v) for v in window)
+        except (TypeError, ValueError):
+            raise InputError("window", window, allowed) from None
+        s = self.sleeper_spacing
+        start, end = s * round(start / s), s * round(end / s)
+        if not (np.isfinite(start) and np.isfinite(end)) or end - start < s - 1e-9:
+            raise InputError("window", window, allowed)
+        return start, end
 
     @property
     def n_sleepers(self) -> int:

@@ -25,6 +25,10 @@ Sleepers (codes 1000 + k in the turnout, 2000 + k in front, 3000 + k behind) are
 to the through route and carry every rail above them. Body ends are placed on the rail node grid
 (sleeper spacing / elements per span) nearest their design position.
 
+A design ``window`` models one stretch of x only (:func:`crop_to_window`): every body cut at
+its ends, the bodies and sleepers outside it left out; ids and sections stay those of the whole
+layout.
+
 Node ids: body code × 10⁶ + index. On turnout rails the index of a node above sleeper k is k,
 so that the paper's reference nodes keep their numbers (21000013 on the straight stock rail at
 sleeper 13, 7.5 m from the toe; 25000079 on the crossing rail at sleeper 79); a node j grid
@@ -245,21 +249,70 @@ def build_turnout(design: TurnoutDesign | None = None) -> FEModel:
         ballast=design.ballast,
     )
     builder = ModelBuilder("turnout", design.element_formulation, design.lumped_mass)
-    model = build_track(
-        builder, turnout_rails(design), turnout_sleepers(design), rule, design.end_treatment
-    )
+    rails, sleepers = turnout_rails(design), turnout_sleepers(design)
+    if design.window is not None:
+        rails, sleepers = crop_to_window(rails, sleepers, design.window)
+    model = build_track(builder, rails, sleepers, rule, design.end_treatment)
     return dataclasses.replace(model, named_nodes=_named_nodes(design, model))
+
+
+def crop_to_window(
+    rails: list[RailBody], sleepers: SleeperRow, window: tuple[float, float]
+) -> tuple[list[RailBody], SleeperRow]:
+    """The rail bodies and sleepers of ``window`` = (start, end) of x [m]: each body's nodes in
+    it (a body with fewer than two left out), its elements' sections and node ids kept, and the
+    sleepers strictly inside it. A body stays welded to its parent only where both keep the
+    joint node; its other joints lie outside the window. Raises InputError where no sleeper is
+    left."""
+    start, end = window
+    tol = 1e-9
+    out: list[RailBody] = []
+    last_x: dict[str, float] = {}
+    for rail in rails:
+        keep = (rail.x >= start - tol) & (rail.x <= end + tol)
+        if np.count_nonzero(keep) < 2:
+            continue
+        x = rail.x[keep]
+        sections = rail.sections
+        if isinstance(sections, list):
+            sections = [sec for sec, k in zip(sections, keep[:-1] & keep[1:], strict=True) if k]
+        joined = rail.joined_to
+        if joined is not None and not (keep[0] and abs(last_x.get(joined, np.nan) - x[0]) < tol):
+            joined = None
+        out.append(
+            dataclasses.replace(
+                rail,
+                x=x,
+                y=rail.y[keep],
+                sections=sections,
+                ids=None if rail.ids is None else rail.ids[keep],
+                joined_to=joined,
+            )
+        )
+        last_x[rail.name] = float(x[-1])
+    inside = (sleepers.x > start + tol) & (sleepers.x < end - tol)
+    if not inside.any():
+        raise InputError("window", window, "a stretch of the layout holding at least one sleeper")
+    kept = SleeperRow(
+        x=sleepers.x[inside],
+        codes=[c for c, k in zip(sleepers.codes, inside, strict=True) if k],
+        names=[n for n, k in zip(sleepers.names, inside, strict=True) if k],
+    )
+    return out, kept
 
 
 def _named_nodes(design: TurnoutDesign, model: FEModel) -> dict[str, int]:
     """The reference nodes: the rail node nearest each named position, which must lie on the
-    rail (a design whose crossing moved, e.g. by another radius, needs its own position)."""
+    rail (a design whose crossing moved, e.g. by another radius, needs its own position); a
+    position outside the design's ``window`` names no node."""
     h = design.sleeper_spacing / design.rail_elements_per_span
     named = {}
     for name, parameter, rail, x in (
         ("switch", "switch_node_position", "straight_stock_rail", design.switch_node_position),
         ("crossing", "crossing_node_position", "crossing_rail", design.crossing_node_position),
     ):
+        if design.window is not None and not design.window[0] <= x <= design.window[1]:
+            continue
         nodes = model.rail(rail).nodes
         xs = model.coords[nodes, 0]
         nearest = int(np.argmin(np.abs(xs - x)))
