@@ -84,6 +84,7 @@ from turnout.design.track_base import TrackDesign
 from turnout.design.turnout import TurnoutDesign
 from turnout.errors import InputError
 from turnout.fe.model import FEModel
+from turnout.track.corunning_section import SectionSlots
 from turnout.validation import require_choice, require_positive
 
 FloatArray = NDArray[np.float64]
@@ -242,7 +243,8 @@ class RouteRails:
         names = set(model.rail_names)
         if set(PLAIN_RAILS) <= names:
             return cls._plain(model, design, route, reach_m, rail_profile)
-        if "crossing_rail" not in names:
+        windowed = isinstance(design, TurnoutDesign) and design.window is not None
+        if "crossing_rail" not in names and not windowed:  # a window may leave it out
             raise InputError("model", model.name, "a plain line or a turnout model")
         if not isinstance(design, TurnoutDesign):
             raise InputError("design", type(design).__name__, "the model's TurnoutDesign")
@@ -363,6 +365,54 @@ class RouteRails:
         along the route's centre line (the vehicle's path coordinate, 0 at the switch toe):
         the abscissa :meth:`table` and the track formulations take (module docstring)."""
         return self._route.x_along(SIDES[side], np.asarray(s, dtype=float))
+
+    def path_s(self, side: int, x: FloatArray | float) -> FloatArray:
+        """Arc length s [m] along the route's centre line of the wheel on ``side`` at model
+        ``x`` (the inverse of :meth:`wheel_x`)."""
+        x = np.asarray(x, dtype=float)
+        radius = self._route.radius
+        if radius is None:
+            return x
+        rho = radius - SIDES[side] * self._route.rail_offset
+        return np.where(x > 0.0, radius * np.arcsin(np.clip(x / rho, -1.0, 1.0)), x)
+
+    def section_slots(self, x_left: FloatArray) -> SectionSlots:
+        """What a wheelset's co-running section carries with its left wheel at ``x_left``
+        (increasing) [m]: per slot 2·side + j the body of the side table's slot j and its
+        lateral position σ (rail_offset + offset) from the route's centre line."""
+        x_left = np.asarray(x_left, dtype=float)
+        s = self.path_s(0, x_left)
+        side_x = np.column_stack([x_left, self.wheel_x(1, s)])
+        body = np.full((x_left.size, 4), -1, dtype=np.int64)
+        lateral = np.zeros((x_left.size, 4))
+        for side in (0, 1):
+            index, offset = self.table(side).lookup(side_x[:, side])
+            body[:, 2 * side : 2 * side + 2] = index
+            lateral[:, 2 * side : 2 * side + 2] = SIDES[side] * (self.rail_offset_m + offset)
+        return SectionSlots(
+            x_left, side_x, body, lateral, self.names, self.rail_offset_m, self.route
+        )
+
+    def section_grid(self, model: FEModel, reach: tuple[float, float]) -> FloatArray:
+        """Positions of the left wheel [m] where a co-running section is tuned while the
+        wheelsets run over ``reach`` (arc length s along the route [m]): where either wheel
+        stands above a support of a body on its side or midway between two (the extremes of
+        the stiffness variation between sleepers), merged within 1 mm."""
+        ends = np.asarray(reach, dtype=float)
+        found = []
+        for side in (0, 1):
+            lo, hi = self.wheel_x(side, ends)
+            for i in {int(i) for i in self.table(side).index.ravel() if i >= 0}:
+                body = model.rail(self.names[i])
+                x = model.coords[body.nodes, 0]
+                x = np.unique(x[np.isin(body.nodes, model.bushings.nodes)])
+                x = np.concatenate([x, 0.5 * (x[:-1] + x[1:])])
+                x = x[(x >= lo - 0.6) & (x <= hi + 0.6)]
+                found.append(self.wheel_x(0, self.path_s(side, x)))
+        x = np.unique(np.round(np.concatenate(found), 3))
+        lo, hi = self.wheel_x(0, ends)
+        keep = x[(x >= lo - 0.6) & (x <= hi + 0.6)]
+        return keep[np.r_[True, np.diff(keep) > 0.02]]  # sleepers skewed by < 2 cm: one
 
     def _offset(self, sigma: int, line: _Line, x: FloatArray) -> FloatArray:
         """Offset [m] of ``line`` from the nominal origin along the field-ward normal at x."""

@@ -79,8 +79,10 @@ def build_simulation(case: Case, track: TrackFormulation | None = None) -> RunPa
     rails = _route_rails(case, model, rail, layout)
     tables = _contact_tables(case, rails, wheel, layout, reach)
     if track is None:
+        slots = rails.section_slots(rails.section_grid(model, reach))
         options = case.options.along(
-            names := _bodies_in_reach(rails, reach), _tuning_positions(model, names, reach)
+            names := _bodies_in_reach(rails, reach), _tuning_positions(model, names, reach),
+            slots,
         )
         track = build_formulation(case.formulation, model, case.dt_s, options)
     return RunParts(case, model, vehicle, track, geometry, rails, tables)
@@ -100,9 +102,10 @@ def _vehicle_geometry(case: Case) -> TrackGeometry:
 def _route_rails(case: Case, model: FEModel, rail: Profile, layout: Layout) -> RouteRails:
     """The route's bodies: the turnout's sections on a turnout model built from its design,
     else one body per wheel with the case's rail profile."""
-    if "crossing_rail" in model.rail_names and not case.model.endswith(".inp"):
+    if not case.model.endswith(".inp"):
         _, design = design_from(case.model, case.model_set)
-        return RouteRails.build(model, design, case.route)
+        if isinstance(design, TurnoutDesign):  # also a window of it without the crossing
+            return RouteRails.build(model, design, case.route)
     if case.route != "through":
         raise InputError("track.route", case.route, "'through' (no turnout design here)")
     sides = route_for(model).sides

@@ -55,7 +55,7 @@ def formulation_receptance(
             (p.x_m - TUNING_HALF_WIDTH_M, p.x_m, p.x_m + TUNING_HALF_WIDTH_M)
         )
     positions = {rail: np.unique(x) for rail, x in sorted(at.items())}
-    typed = options_for(formulation, options).along(sorted(at), positions)
+    typed = options_for(formulation, options).for_points().along(sorted(at), positions)
     track = build_formulation(formulation, model, 1e-5, typed, matrices=matrices)
     try:
         contact = ContactPoints(tuple(p.rail for p in points), np.array([p.x_m for p in points]))

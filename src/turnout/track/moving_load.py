@@ -157,5 +157,5 @@ def moving_load_track(
     from turnout.track.registry import build_formulation, options_for
 
     defaults = {"placement": "inline"} if name == "cosim" else {}
-    typed = options_for(name, {**defaults, **(options or {})}).along(route.rails)
+    typed = options_for(name, {**defaults, **(options or {})}).for_points().along(route.rails)
     return build_formulation(name, model, dt, typed, matrices=matrices)

@@ -22,7 +22,7 @@ from __future__ import annotations
 import math
 import numbers
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any, ClassVar, Self
 
@@ -41,7 +41,12 @@ from turnout.validation import (
     unknown_key,
 )
 
+CORUNNING_VARIANTS = ("section", "chains")
+"""The co-running track models: a shared-sleeper section per wheelset, or a chain per point."""
+
 _DEFAULT_DAMPING = ModalDampingLaw()
+DAMPING_LAWS = ("tuned", "paper", "table")
+"""The modal damping laws by name (:class:`ModalOptions`)."""
 
 
 def _plain(value: Any) -> Any:
@@ -91,8 +96,8 @@ class FormulationOptions:
 
     @classmethod
     def names(cls) -> tuple[str, ...]:
-        """The option names, in declaration order."""
-        return tuple(f.name for f in fields(cls))
+        """The option names, in declaration order (not the internal fields a run sets)."""
+        return tuple(f.name for f in fields(cls) if not f.metadata.get("internal"))
 
     def to_dict(self) -> dict[str, Any]:
         """The options as plain data (lists for tuples): what ``from_dict`` reads back."""
@@ -123,10 +128,17 @@ class FormulationOptions:
         """The cut-off [Hz] of the eigenmodes the formulation needs (None: it needs none)."""
         return None
 
-    def along(self, rails: Sequence[str], positions: Any = None) -> Self:
+    def for_points(self) -> Self:
+        """The options for an analysis that loads single rail points (receptance, moving
+        loads) rather than a vehicle's wheelsets: co-running becomes a chain under each point
+        (a wheelset section needs a route and four points per wheelset), the others stay."""
+        return self
+
+    def along(self, rails: Sequence[str], positions: Any = None, slots: Any = None) -> Self:
         """The options for a run on ``rails`` (tuning ``positions`` [m] where the formulation
-        is tuned along the rails): co-running fills what it was not given, the others ignore
-        it."""
+        is tuned along the rails; ``slots`` the
+        :class:`~turnout.track.corunning_section.SectionSlots` of a coupled run's route):
+        co-running fills what it was not given, the others ignore it."""
         return self
 
 
@@ -207,31 +219,58 @@ class ModalOptions(FormulationOptions):
 
     modal_cutoff_hz: float = 2000.0
     """The modes kept: every undamped mode below this frequency [Hz]."""
-    damping_frequency_hz: tuple[float, ...] = _DEFAULT_DAMPING.frequency_hz
-    """The damping law's table: frequencies [Hz], increasing (the paper's Figure 4 by default)."""
-    damping_ratio: tuple[float, ...] = _DEFAULT_DAMPING.damping_ratio
+    damping_law: str = "tuned"
+    """The modal damping law ζ(f): ``tuned`` (fitted to this FE model's receptance at its
+    reference nodes over 20 Hz–2 kHz, as Chalmers tuned theirs; cached), ``paper`` (the
+    paper's Figure 4: ζ = 1 to 50 Hz, 0.0125 at 2 kHz) or ``table`` (the table below)."""
+    damping_frequency_hz: tuple[float, ...] | None = None
+    """``table``: the law's frequencies [Hz], increasing (missing: the paper's) …"""
+    damping_ratio: tuple[float, ...] | None = None
     """… and the modal damping ratio ζ at each (log-log interpolation, constant outside)."""
+    static_correction: bool = False
+    """Add the residual flexibility of the truncated modes at the contact points (the static
+    correction of modal truncation; beyond the paper)."""
     cache_dir: str | None = None
     """Folder of the eigenmode cache (default: ``$TURNOUT_CACHE_DIR`` or ~/.cache/turnout)."""
 
     def __post_init__(self) -> None:
         cutoff = require_positive("modal_cutoff_hz", self.modal_cutoff_hz)
         set_validated(self, "modal_cutoff_hz", cutoff)
-        allowed = "a list of finite numbers"
-        f = _floats("damping_frequency_hz", self.damping_frequency_hz, allowed)
-        zeta = _floats("damping_ratio", self.damping_ratio, allowed)
-        set_validated(self, "damping_frequency_hz", f)
-        set_validated(self, "damping_ratio", zeta)
-        try:
-            ModalDampingLaw(frequency_hz=f, damping_ratio=zeta)
-        except InputError as error:
-            name = "damping_ratio" if error.parameter == "damping_ratio" else "damping_frequency_hz"
-            raise InputError(name, error.value, error.allowed) from None
+        require_choice("damping_law", self.damping_law, DAMPING_LAWS)
+        table = self.damping_frequency_hz is not None or self.damping_ratio is not None
+        if table:
+            allowed = "a list of finite numbers"
+            given_f, given_z = self.damping_frequency_hz, self.damping_ratio
+            f = _DEFAULT_DAMPING.frequency_hz if given_f is None else given_f
+            z = _DEFAULT_DAMPING.damping_ratio if given_z is None else given_z
+            f = _floats("damping_frequency_hz", f, allowed)
+            zeta = _floats("damping_ratio", z, allowed)
+            try:
+                ModalDampingLaw(frequency_hz=f, damping_ratio=zeta)
+            except InputError as error:
+                bad = (
+                    "damping_ratio"
+                    if error.parameter == "damping_ratio"
+                    else "damping_frequency_hz"
+                )
+                raise InputError(bad, error.value, error.allowed) from None
+            set_validated(self, "damping_frequency_hz", f)
+            set_validated(self, "damping_ratio", zeta)
+        if table != (self.damping_law == "table"):
+            raise InputError(
+                "damping_law", self.damping_law,
+                "'table' with damping_frequency_hz/damping_ratio, and only with them",
+            )  # fmt: skip
+        if not isinstance(self.static_correction, bool):
+            raise InputError("static_correction", self.static_correction, "true or false")
         set_validated(self, "cache_dir", _optional_path("cache_dir", self.cache_dir))
 
     @property
-    def damping(self) -> ModalDampingLaw:
-        """The modal damping law ζ(f)."""
+    def damping(self) -> ModalDampingLaw | str:
+        """The modal damping law ζ(f), or ``"tuned"`` (fitted when the formulation is made)."""
+        if self.damping_law != "table":
+            return self.damping_law
+        assert self.damping_frequency_hz is not None and self.damping_ratio is not None
         return ModalDampingLaw(
             frequency_hz=self.damping_frequency_hz, damping_ratio=self.damping_ratio
         )
@@ -244,6 +283,7 @@ class ModalOptions(FormulationOptions):
         return {
             "cutoff_hz": self.modal_cutoff_hz,
             "damping": self.damping,
+            "static_correction": self.static_correction,
             "cache_dir": None if self.cache_dir is None else Path(self.cache_dir),
         }
 
@@ -269,16 +309,23 @@ class ModalComplexOptions(ModalOptions):
 
 @dataclass(frozen=True)
 class CoRunningOptions(_Integrated):
-    """``corunning``: a three-layer track under each contact point, tuned to the FE model along
-    the rails (:class:`CoRunning`).
+    """``corunning``: a lumped track moving with the vehicle, tuned to the FE model.
 
-    ``rails`` and ``positions`` say where it is tuned; the coupled simulation fills them with
-    the bodies and rail nodes its wheels reach where they are not given (:meth:`along`)."""
+    ``variant = "section"`` (default, UoB's model of the paper's Figure 2): one shared-sleeper
+    cross-section per wheelset carrying every rail body the wheelset can touch, tuned to the FE
+    receptance matrix along the route (:class:`~turnout.track.corunning_wheelset.
+    WheelsetCoRunning`); the coupled simulation gives it the route's slots (:meth:`along`).
+    ``variant = "chains"``: an independent three-layer chain under each contact point, tuned
+    to the FE *point* receptance only (:class:`~turnout.track.corunning.CoRunning`): what the
+    point analyses (receptance, moving load at one point per rail) use; ``rails`` and
+    ``positions`` say where it is tuned."""
 
     formulation: ClassVar[str] = "corunning"
 
+    variant: str = "section"
+    """``section`` (a shared-sleeper section per wheelset) or ``chains`` (a chain per point)."""
     table: str | None = None
-    """A saved tuning table (``.npz``) to use instead of tuning."""
+    """A saved tuning table (``.npz``) to use instead of tuning (of the chosen variant)."""
     rails: tuple[str, ...] | None = None
     """The rail bodies to tune (None: every rail body of the model)."""
     positions: Mapping[str, tuple[float, ...]] | tuple[float, ...] | None = None
@@ -290,9 +337,13 @@ class CoRunningOptions(_Integrated):
     """… and highest [Hz]."""
     n_frequencies: int = 60
     """Frequencies of the tuning (log spaced)."""
+    slots: Any = field(default=None, repr=False, compare=False, metadata={"internal": True})
+    """The route's :class:`~turnout.track.corunning_section.SectionSlots` (set by
+    :meth:`along` in a coupled run; not an option a case gives)."""
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        require_choice("variant", self.variant, CORUNNING_VARIANTS)
         set_validated(self, "table", _optional_path("table", self.table))
         if self.rails is not None:
             rails = self.rails
@@ -318,7 +369,12 @@ class CoRunningOptions(_Integrated):
         set_validated(self, "fmax_hz", fmax)
         require_positive_int("n_frequencies", self.n_frequencies)
 
-    def along(self, rails: Sequence[str], positions: Any = None) -> Self:
+    def for_points(self) -> Self:
+        return self.with_changes(variant="chains") if self.variant == "section" else self
+
+    def along(self, rails: Sequence[str], positions: Any = None, slots: Any = None) -> Self:
+        if self.variant == "section":
+            return self if slots is None else replace(self, slots=slots)
         if self.table is not None or self.positions is not None:
             return self
         if positions is None:
@@ -334,7 +390,14 @@ class CoRunningOptions(_Integrated):
             positions = {k: np.asarray(v, dtype=float) for k, v in positions.items()}
         elif positions is not None:
             positions = np.asarray(positions, dtype=float)
+        if self.variant == "section":
+            return {
+                "variant": "section", "table": self.table, "scheme": self.scheme(),
+                "slots": self.slots, "fmin_hz": self.fmin_hz, "fmax_hz": self.fmax_hz,
+                "n_frequencies": self.n_frequencies,
+            }  # fmt: skip
         return {
+            "variant": "chains",
             "table": self.table,
             "scheme": self.scheme(),
             "rails": None if self.rails is None else list(self.rails),

@@ -22,6 +22,7 @@ from turnout.fe.assembly import SystemMatrices
 from turnout.fe.model import FEModel
 from turnout.track.base import TrackFormulation
 from turnout.track.corunning import CoRunning
+from turnout.track.corunning_wheelset import WheelsetCoRunning
 from turnout.track.cosim import FECoSimulation
 from turnout.track.fe_direct import FEDirect
 from turnout.track.modal import ModalSuperposition
@@ -88,5 +89,15 @@ def build_formulation(
     (typed, a mapping of option names, or None for the defaults); ``matrices`` the model's
     assembled matrices where they are at hand (else assembled here)."""
     typed = options_for(name, options)
-    factory: Callable[..., TrackFormulation] = _CLASSES[name]
+    factory: Callable[..., TrackFormulation] = _FACTORIES.get(name, _CLASSES[name])
     return factory(model, dt, **typed.kwargs(), matrices=matrices)
+
+
+def _corunning(model: FEModel, dt: float, *, variant: str, **kwargs: Any) -> TrackFormulation:
+    """Co-running: the shared-sleeper section per wheelset, or the chain per point."""
+    if variant == "section":
+        return WheelsetCoRunning(model, dt, **kwargs)
+    return CoRunning(model, dt, **kwargs)
+
+
+_FACTORIES: dict[str, Callable[..., TrackFormulation]] = {"corunning": _corunning}
