@@ -3,6 +3,9 @@ loads: the track part of the coupled step, without the vehicle and the contact.
 
     python benchmarks/formulations.py [--formulations fe,cosim,modal,corunning] [--steps 3000]
 
+A name with ``+sc`` (``modal+sc``, ``modal-complex+sc``) is that formulation with the static
+correction of its truncated modes (``static_correction = true``).
+
 The Manchester vehicle's wheel positions (2.56 m wheelbase, 19 m bogie centres, 54.55 kN per
 wheel) at 160 km/h on the stock rails of the turnout with the 47 m front extension, dt = 1e-5
 s, loads prescribed: per step the kernel's prediction and compliance and its advance
@@ -48,7 +51,9 @@ def _drive(kernel, body, x0, active, forces, dx, first, n):
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--formulations", default="fe,cosim,modal,modal-complex,corunning")
+    parser.add_argument(
+        "--formulations", default="fe,cosim,modal,modal+sc,modal-complex,modal-complex+sc,corunning"
+    )
     parser.add_argument("--steps", type=int, default=3000)
     parser.add_argument("--dt", type=float, default=1e-5)
     args = parser.parse_args()
@@ -63,10 +68,12 @@ def main() -> None:
     forces[active, 1] = WHEEL_LOAD_N
     body = np.array([model.rail_names.index(r) for r in rails], dtype=np.int64)
     dx = SPEED * args.dt
-    for name in args.formulations.split(","):
+    for label in args.formulations.split(","):
+        name, corrected = label.removesuffix("+sc"), label.endswith("+sc")
         front = 30.0 + dx * (args.steps + 20)
         start = time.perf_counter()
-        options = options_for(name).along(stock, np.arange(0.3, front + 1.0, 0.3))
+        options = options_for(name, {"static_correction": True} if corrected else None)
+        options = options.along(stock, np.arange(0.3, front + 1.0, 0.3))
         track = build_formulation(name, model, args.dt, options, matrices=matrices)
         setup = time.perf_counter() - start
         track.static(ContactPoints(rails, x0), forces)
@@ -81,7 +88,7 @@ def main() -> None:
         wall = time.perf_counter() - wall
         simulated = args.steps * args.dt
         print(
-            f"{name:<14} set-up {setup:7.1f} s   {cpu / simulated:8.1f} CPU s/s   "
+            f"{label:<17} set-up {setup:7.1f} s   {cpu / simulated:8.1f} CPU s/s   "
             f"{wall / simulated:8.1f} wall s/s (per step {1e3 * wall / args.steps:.2f} ms)"
         )
         track.close()

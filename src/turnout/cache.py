@@ -57,7 +57,7 @@ CACHE_FORMAT = 2
 """On-disk format of the cache: bump it whenever an entry's layout or a kind's content changes.
 It names the folder (``v2``) and enters every key."""
 
-KINDS = ("modes", "complex-modes", "corunning", "contact")
+KINDS = ("modes", "complex-modes", "corunning", "contact", "modal-damping")
 """The kinds of entries, one folder each."""
 
 DEFAULT_MAX_GB = 4.0

@@ -35,6 +35,9 @@ from turnout.track.registry import FORMULATIONS
 
 ROUTES = ("through", "diverging")
 CUTOFFS_HZ = (100.0, 250.0, 500.0, 750.0, 1000.0, 2000.0)
+CORRECTIONS = (False,)
+"""The cut-off study's variants: without (False) and/or with (True) the static correction of
+the truncated modes (``static_correction``); ``(False, True)`` runs each cut-off twice."""
 CASES = Path("cases")
 CUTOFF_START_M = 40.0
 CUTOFF_DISTANCE_M = 10.0
@@ -61,6 +64,7 @@ class Task:
     cutoff_hz: float | None
     case: Case
     output: Path
+    static_correction: bool = False
 
 
 def route_case(route: str, quick: bool, cases_dir: str | Path = CASES) -> Case:
@@ -86,9 +90,12 @@ def plan(
     *,
     quick: bool = False,
     cases_dir: str | Path = CASES,
+    corrections: Sequence[bool] = CORRECTIONS,
 ) -> list[Task]:
     """The runs of a comparison: every formulation on every route, and the modal cut-off
-    study (``modal`` at each cut-off) on the through route."""
+    study (``modal`` at each cut-off, without and/or with the static correction as
+    ``corrections`` says) on the through route: ``<route>-modal-cutoff-<f>Hz`` and
+    ``<route>-modal-cutoff-<f>Hz-corrected``."""
     out = Path(out)
     for name in formulations:
         if name not in FORMULATIONS:
@@ -99,6 +106,12 @@ def plan(
             cuts.append(float(cutoff))
         except (TypeError, ValueError):
             raise InputError("cutoffs", cutoff, "frequencies in Hz") from None
+    flags = []
+    for flag in corrections:
+        if not isinstance(flag, bool):
+            raise InputError("corrections", list(corrections), "a list of true/false")
+        if flag not in flags:
+            flags.append(flag)
     tasks = []
     for route in routes:
         base = route_case(route, quick, cases_dir)
@@ -110,10 +123,14 @@ def plan(
         if route == "through":
             stretch = base if quick else replace(base, start_m=CUTOFF_START_M,
                                                  distance_m=CUTOFF_DISTANCE_M)  # fmt: skip
-            for cutoff in cuts:
-                case = stretch.with_formulation("modal").with_options(modal_cutoff_hz=cutoff)
-                label = f"{route}-modal-cutoff-{cutoff:g}Hz"
-                tasks.append(Task(label, route, "modal", cutoff, case, out / f"{label}.nc"))
+            for flag in flags:
+                for cutoff in cuts:
+                    case = stretch.with_formulation("modal").with_options(
+                        modal_cutoff_hz=cutoff, static_correction=flag
+                    )
+                    label = f"{route}-modal-cutoff-{cutoff:g}Hz" + ("-corrected" if flag else "")
+                    output = out / f"{label}.nc"
+                    tasks.append(Task(label, route, "modal", cutoff, case, output, flag))
     return tasks
 
 
@@ -129,6 +146,7 @@ def run_task(task: Task) -> dict[str, Any]:
         "route": task.route,
         "formulation": task.formulation,
         "cutoff_hz": task.cutoff_hz,
+        "static_correction": task.static_correction,
         "output": str(task.output),
         "complete": result.complete,
         "cpu_s": float(attrs["cpu_s"]),
@@ -255,17 +273,25 @@ class Study:
         quick: bool = False,
         out: str | Path = "results",
         cases_dir: str | Path = CASES,
+        corrections: Sequence[bool] = CORRECTIONS,
     ) -> Study:
         """The formulations side by side on ``route`` (``through``, ``diverging`` or
         ``both``: ``cases_dir/<route>-*.toml``), with the modal cut-off study at ``cutoffs``
-        [Hz] on the through route; ``quick``: a short plain-line version (seconds). Each run
-        goes to ``out/<route>-<formulation>.nc``."""
+        [Hz] on the through route, without and/or with the static correction of the
+        truncated modes (``corrections``: ``(False, True)`` for both; the corrected runs are
+        ``<route>-modal-cutoff-<f>Hz-corrected``, summaries with ``static_correction``);
+        ``quick``: a short plain-line version (seconds). Each run goes to
+        ``out/<route>-<formulation>.nc``."""
         if route not in (*ROUTES, "both"):
             raise InputError("route", route, "through, diverging or both")
         routes = list(ROUTES) if route == "both" else [route]
         if isinstance(formulations, str):
             formulations = [f.strip() for f in formulations.split(",") if f.strip()]
-        return cls(plan(routes, formulations, cutoffs, out, quick=quick, cases_dir=cases_dir), out)
+        tasks = plan(
+            routes, formulations, cutoffs, out, quick=quick, cases_dir=cases_dir,
+            corrections=corrections,
+        )  # fmt: skip
+        return cls(tasks, out)
 
     def run(
         self,

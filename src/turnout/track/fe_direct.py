@@ -41,6 +41,7 @@ from turnout.track.points import PointArrays, point_arrays
 from turnout.track.slots import Slots, make_slots, map_slots, slot_loads, slot_motion, slot_outputs
 from turnout.validation import require_positive
 
+
 class FEKernel(NamedTuple):
     """The compiled step's state of :class:`FEDirect` (views of its arrays).
 

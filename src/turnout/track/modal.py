@@ -20,6 +20,7 @@ import scipy.linalg as sla
 from numba.extending import overload
 from numpy.typing import NDArray
 
+from turnout.errors import InputError
 from turnout.fe.assembly import SystemMatrices, assemble
 from turnout.fe.model import FEModel
 from turnout.track import kernels
@@ -37,6 +38,14 @@ from turnout.track.base import (
 from turnout.track.damping import ModalDampingLaw
 from turnout.track.loads import LoadMap, PointMapper, as_vector
 from turnout.track.points import PointArrays, point_arrays
+from turnout.track.residual import (
+    ResidualFlexibility,
+    ResidualKernel,
+    no_residual,
+    residual_compliance,
+    residual_motion,
+    residual_refresh,
+)
 from turnout.track.slots import (
     ModalTable,
     Slots,
@@ -66,7 +75,13 @@ def first_order_hold(omega: FloatArray, zeta: FloatArray, dt: float) -> tuple[Fl
 
 
 class ModalSuperposition(TrackFormulation):
-    """Undamped modes up to ``cutoff_hz`` with a frequency-dependent modal damping ratio."""
+    """Undamped modes up to ``cutoff_hz`` with a frequency-dependent modal damping ratio.
+
+    ``damping``: a :class:`ModalDampingLaw` (default: the paper's Figure 4), or ``"tuned"``:
+    the law fitted to this model's FE receptance at its reference nodes
+    (:mod:`turnout.track.damping_tuning`, cached). ``static_correction``: add the residual
+    flexibility of the truncated modes at the contact points (:mod:`turnout.track.residual`).
+    """
 
     name = "modal"
 
@@ -76,15 +91,19 @@ class ModalSuperposition(TrackFormulation):
         dt: float = 1e-5,
         *,
         cutoff_hz: float = 2000.0,
-        damping: ModalDampingLaw | None = None,
+        damping: ModalDampingLaw | str | None = None,
+        static_correction: bool = False,
         matrices: SystemMatrices | None = None,
         modes: object | None = None,
         cache_dir: Path | None = None,
     ) -> None:
         super().__init__(require_positive("dt", dt))
         self.model = model
-        self._retain_modes(matrices or assemble(model), modes, cutoff_hz, cache_dir)
-        self.damping = damping or ModalDampingLaw()
+        matrices = self._retain_modes(matrices or assemble(model), modes, cutoff_hz, cache_dir)
+        self.omega = 2.0 * np.pi * self.frequencies_hz
+        rows = np.arange(self.shapes.shape[0])
+        self._start_residual(static_correction, matrices, self.shapes, rows, 1.0 / self.omega**2)
+        self.damping = self._damping_law(damping, matrices, cache_dir)
         self.zeta = self.damping(self.frequencies_hz)
         self.omega = 2.0 * np.pi * self.frequencies_hz
         self._phi, self._gamma0, self._gamma1 = first_order_hold(self.omega, self.zeta, dt)
@@ -107,7 +126,49 @@ class ModalSuperposition(TrackFormulation):
                 g1[:, 1],
             )
         )
-        self._start_slots(self.shapes, np.arange(self.shapes.shape[0]), self._coefficients[6])
+        self._start_slots(self.shapes, rows, self._coefficients[6])
+
+    def _start_residual(
+        self, on: bool, matrices: SystemMatrices, table: NDArray, row_of: NDArray, weights: NDArray
+    ) -> None:
+        """The static correction over the modal ``table`` (None without it)."""
+        if not isinstance(on, bool | np.bool_):
+            raise InputError("static_correction", on, "true or false")
+        self.residual: ResidualFlexibility | None = None
+        if on:
+            from turnout.track.modal_complex import rail_dofs
+
+            self.residual = ResidualFlexibility(
+                self.model, matrices, table, row_of, weights, rail_dofs(self.model)
+            )
+
+    def _damping_law(
+        self,
+        damping: ModalDampingLaw | str | None,
+        matrices: SystemMatrices,
+        cache_dir: Path | None,
+    ) -> ModalDampingLaw:
+        """The law given, the paper's (None, ``"paper"``) or the tuned one (``"tuned"``)."""
+        if damping is None or isinstance(damping, ModalDampingLaw):
+            return damping or ModalDampingLaw()
+        if damping == "paper":
+            return ModalDampingLaw()
+        if damping == "tuned":
+            from turnout.track.damping_tuning import tuned_damping_law
+
+            return tuned_damping_law(self, matrices, cache_dir).law
+        raise InputError("damping", damping, "a ModalDampingLaw, 'paper' or 'tuned'")
+
+    def residual_at(self, points: ContactPoints) -> FloatArray:
+        """(2n, 2n) the static correction between the points (zero without it)."""
+        if self.residual is None:
+            return np.zeros((2 * len(points), 2 * len(points)))
+        return self.residual.at(points)
+
+    def prepare(self, body: NDArray, x_min: NDArray, x_max: NDArray) -> None:
+        """The static correction's K⁻¹ columns within the stretches (nothing without it)."""
+        if self.residual is not None:
+            self.residual.prepare(body, x_min, x_max)
 
     def _retain_modes(
         self,
@@ -139,6 +200,8 @@ class ModalSuperposition(TrackFormulation):
         """The slot state of the compiled step over ``table`` (module docstring)."""
         self._mapper = PointMapper(self.model)
         self._slot_source = (table, row_of, np.ascontiguousarray(weights))
+        self._no_residual = no_residual(table.dtype)
+        self._last_forces: FloatArray | None = None  # the static start's, for state()
         self._slots: tuple[Slots, ModalTable] | None = None
         self._kernel: ModalKernel | None = None
         self._step: tuple[ContactPoints, FloatArray, FloatArray] | None = None
@@ -150,7 +213,19 @@ class ModalSuperposition(TrackFormulation):
                 make_modal_table(*self._slot_source, n_points),
             )
             self._kernel = None
+            self._fresh_slots = True
         return self._slots
+
+    def _residual_kernel(self, n_points: int) -> ResidualKernel:
+        if self.residual is None:
+            return self._no_residual
+        fresh, self._fresh_slots = getattr(self, "_fresh_slots", True), False
+        return self.residual.kernel(n_points, self.dt, fresh)
+
+    def _kernel_current(self) -> bool:
+        """Whether the kernel state holds the static correction's pool as it is now."""
+        k = self._kernel
+        return k is not None and (self.residual is None or k.residual.idx is self.residual.pool.idx)
 
     @property
     def n_modes(self) -> int:
@@ -181,6 +256,8 @@ class ModalSuperposition(TrackFormulation):
         out = np.empty((omega.size, S.shape[0], S.shape[0]), dtype=complex)
         for i, w in enumerate(omega):
             out[i] = (S / (w_r**2 - w**2 + 2j * z_r * w_r * w)) @ S.T
+        if self.residual is not None:
+            out += self.residual_at(points)
         return out
 
     def static(self, points: ContactPoints, forces: FloatArray) -> None:
@@ -188,6 +265,16 @@ class ModalSuperposition(TrackFormulation):
         self.q[:] = self._f / self.omega**2
         self.qd[:] = 0.0
         self.time = 0.0
+        self._static_forces(points, forces)
+
+    def _static_forces(self, points: ContactPoints, forces: FloatArray) -> None:
+        """After a static start under ``forces``: the static correction's last forces (its
+        displacement in state(), its rate in the first step)."""
+        if self.residual is not None:
+            F = np.asarray(forces, dtype=float).reshape(-1, 2)
+            self._last_forces = F.copy()
+            self.kernel(len(points))
+            self.residual.set_forces(F)
         self._invalidate()
 
     def state(self, points: ContactPoints) -> RailState:
@@ -195,7 +282,16 @@ class ModalSuperposition(TrackFormulation):
 
     def _state_at(self, points: ContactPoints) -> RailState:
         S = self._shapes_at(points)
-        return RailState((S @ self.q).reshape(-1, 2), (S @ self.qd).reshape(-1, 2))
+        return self._with_residual(points, S @ self.q, S @ self.qd)
+
+    def _with_residual(self, points: ContactPoints, u: FloatArray, v: FloatArray) -> RailState:
+        """The rail state from the modal displacement ``u`` and velocity ``v`` (2n,), with the
+        static correction's G_res F under the last forces handed to :meth:`static` or
+        :meth:`advance` (quasi-static: no velocity at a static start)."""
+        F = self._last_forces
+        if self.residual is not None and F is not None and F.shape[0] == len(points):
+            u = u + self.residual_at(points) @ F.ravel()
+        return RailState(u.reshape(-1, 2), v.reshape(-1, 2))
 
     def predict(self, points: ContactPoints) -> FloatArray:
         return self._predicted(points)[1].copy()
@@ -209,14 +305,19 @@ class ModalSuperposition(TrackFormulation):
         n = len(points)
         kernel = self.kernel(n)
         advance_kernel(kernel, *self._arrays(points), F, np.empty((n, 2)), np.empty((n, 2)))
+        self._last_forces = F.copy()
         self.time += self.dt
         self._step = None
 
     # -- compiled step ---------------------------------------------------------------------------
     def kernel(self, n_points: int = 16) -> ModalKernel:
         slots, table = self._slots_for(n_points)
-        if self._kernel is None:
-            self._kernel = ModalKernel(slots, table, self.q, self.qd, self._f, *self._coefficients)
+        if not self._kernel_current():
+            self._kernel = ModalKernel(
+                slots, table, self._residual_kernel(n_points), self.q, self.qd, self._f,
+                *self._coefficients,
+            )  # fmt: skip
+        assert self._kernel is not None
         return self._kernel
 
     def _arrays(self, points: ContactPoints) -> PointArrays:
@@ -225,6 +326,8 @@ class ModalSuperposition(TrackFormulation):
     def _predicted(self, points: ContactPoints) -> tuple[ContactPoints, FloatArray, FloatArray]:
         if self._step is None or self._step[0] is not points:
             n = len(points)
+            if self.residual is not None:
+                self.residual.ensure_points(points)
             u, c = np.empty((n, 2)), np.empty((2 * n, 2 * n))
             status = predict_kernel(self.kernel(n), *self._arrays(points), u, c)
             if status < 0:
@@ -235,12 +338,14 @@ class ModalSuperposition(TrackFormulation):
 
 
 class ModalKernel(NamedTuple):
-    """The compiled step's state of :class:`ModalSuperposition`: its slots, the modal
+    """The compiled step's state of :class:`ModalSuperposition`: its slots, the static
+    correction (:class:`~turnout.track.residual.ResidualKernel`, off without it), the modal
     coordinates, velocities and forces, and the exact step's coefficients (Φ₀₀, Φ₀₁, Φ₁₀, Φ₁₁,
     Γ₀ − Γ₁ (two), Γ₁ (two))."""
 
     slots: Slots
     table: ModalTable
+    residual: ResidualKernel
     q: FloatArray
     qd: FloatArray
     f: FloatArray
@@ -278,10 +383,17 @@ def modal_predict(k, body, x, active, u, c):
         return status
     if status == 1:
         refresh_modal(sl, k.table)
+        if k.residual.on[0]:
+            status = residual_refresh(sl, k.table, k.residual)
+            if status < 0:
+                sl.counts[1] = 0  # remade from scratch once the pool holds the columns
+                return status
     if sl.counts[2] == 0:
         slot_values(k, sl.prediction[: sl.counts[1]])
         sl.counts[2] = 1
     slot_outputs(sl, u, c)
+    if k.residual.on[0]:
+        residual_compliance(sl, k.residual, c)
     return KERNEL_IMPLICIT
 
 
@@ -293,6 +405,8 @@ def modal_advance(k, body, x, active, forces, u, v):
     slot_loads(sl, forces)
     slot_step(k, sl.loads[:ns], sl.prediction[:ns], sl.now_u[:ns], sl.now_v[:ns])
     sl.counts[2] = 1  # the next step's load-free prediction at these slots
+    if k.residual.on[0]:
+        residual_motion(sl, k.residual, forces)
     slot_motion(sl, u, v)
     return 0
 

@@ -53,6 +53,7 @@ from turnout.track.base import ContactPoints, FloatArray, RailState
 from turnout.track.damping import ModalDampingLaw
 from turnout.track.loads import as_vector
 from turnout.track.modal import ModalSuperposition, register_modal
+from turnout.track.residual import ResidualKernel
 from turnout.track.slots import ModalTable, Slots, slot_columns
 from turnout.validation import require_positive
 
@@ -62,6 +63,14 @@ ComplexArray = NDArray[np.complex128]
 IDENTITY_TOL = 1e-5  # relative; nearly defective pairs (ζ ≈ 1) lose a few digits
 #: damping ratios closer to 1 than this make a decoupled mode defective (critically damped)
 _CRITICAL_GAP = 1e-6
+
+
+@dataclass(frozen=True)
+class _Modes:
+    """Retained modes handed on (``frequencies_hz``, ``shapes``), as the modes argument."""
+
+    frequencies_hz: FloatArray
+    shapes: FloatArray
 
 
 class DefectiveModesError(TurnoutError, RuntimeError):
@@ -265,7 +274,8 @@ class ComplexModalSuperposition(ModalSuperposition):
         *,
         cutoff_hz: float = 2000.0,
         coupling_hz: float | None = None,
-        damping: ModalDampingLaw | None = None,
+        damping: ModalDampingLaw | str | None = None,
+        static_correction: bool = False,
         matrices: SystemMatrices | None = None,
         modes: object | None = None,
         cache_dir: Path | None = None,
@@ -276,7 +286,6 @@ class ComplexModalSuperposition(ModalSuperposition):
         self.model = model
         matrices = self._retain_modes(matrices or assemble(model), modes, cutoff_hz, cache_dir)
         self.omega = 2.0 * np.pi * self.frequencies_hz
-        self.damping = damping or ModalDampingLaw()
         self.coupling_hz = (
             None if coupling_hz is None else require_positive("coupling_hz", coupling_hz)
         )
@@ -284,6 +293,17 @@ class ComplexModalSuperposition(ModalSuperposition):
         if coupling_hz is not None:
             n_coupled = int(np.searchsorted(self.frequencies_hz, coupling_hz, side="left"))
         self.n_coupled = n_coupled
+        # the law serves the modes above coupling_hz only: tuned (FE receptances) only if any
+        if damping == "tuned" and n_coupled == self.omega.size:
+            damping = None
+        if damping == "tuned":  # tuned on the real-mode model, with its static correction
+            self.damping = ModalSuperposition(
+                model, dt, cutoff_hz=cutoff_hz, damping="tuned",
+                static_correction=static_correction, matrices=matrices,
+                modes=_Modes(self.frequencies_hz, self.shapes), cache_dir=cache_dir,
+            ).damping  # fmt: skip
+        else:
+            self.damping = self._damping_law(damping, matrices, cache_dir)
         self.zeta = self.damping(self.frequencies_hz)  # used above coupling_hz only
 
         phi_c = self.shapes[:, :n_coupled]
@@ -307,6 +327,8 @@ class ComplexModalSuperposition(ModalSuperposition):
         self.weights = np.concatenate([self.coupled.weights, upper.weights])
         self._e, self._g0, self._g1 = first_order_hold_complex(self.eigenvalues, dt)
         self._g1w = self._g1 * self.weights
+        static_weights = self.weights / -self.eigenvalues  # Re Σ w P Pᵀ/(−λ) = Φ Ω⁻² Φᵀ
+        self._start_residual(static_correction, matrices, self._P, self._rail_row, static_weights)
         k = self.eigenvalues.size
         self.y = np.zeros(k, dtype=complex)  # w_j z_j: u = Re Σ P y
         self._beta = np.zeros(k, dtype=complex)  # w_j ψ_jᵀ Φᵀ f at the current time
@@ -370,6 +392,8 @@ class ComplexModalSuperposition(ModalSuperposition):
             s = 2j * np.pi * f
             out[i] = np.tensordot(1.0 / (s - self.eigenvalues), outer, 1)
             out[i] += np.tensordot(1.0 / (s - self.eigenvalues[pair].conj()), outer[pair].conj(), 1)
+        if self.residual is not None:
+            out += self.residual_at(points)
         return out
 
     def static(self, points: ContactPoints, forces: FloatArray) -> None:
@@ -378,20 +402,29 @@ class ComplexModalSuperposition(ModalSuperposition):
         )
         self.y[:] = -self._beta / self.eigenvalues
         self.time = 0.0
-        self._invalidate()
+        self._static_forces(points, forces)
 
     def _state_at(self, points: ContactPoints) -> RailState:
         S = self.modal_shapes_at(points)
         u = _real_product(S, self.y)
         v = _real_product(S, self.eigenvalues * self.y)
-        return RailState(u.reshape(-1, 2), v.reshape(-1, 2))
+        return self._with_residual(points, u, v)
 
     def kernel(self, n_points: int = 16) -> ComplexModalKernel:  # type: ignore[override]
         slots, table = self._slots_for(n_points)
-        if self._kernel is None:
+        if not self._kernel_current():
             e, h, c, weights = self._step_coefficients
             self._kernel = ComplexModalKernel(  # type: ignore[assignment]
-                slots, table, self.y, self._beta, e, h, c, weights, self.eigenvalues
+                slots,
+                table,
+                self._residual_kernel(n_points),
+                self.y,
+                self._beta,
+                e,
+                h,
+                c,
+                weights,
+                self.eigenvalues,
             )
         return self._kernel  # type: ignore[return-value]
 
@@ -403,6 +436,7 @@ class ComplexModalKernel(NamedTuple):
 
     slots: Slots
     table: ModalTable
+    residual: ResidualKernel
     y: ComplexArray
     beta: ComplexArray
     e: ComplexArray
