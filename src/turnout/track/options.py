@@ -47,8 +47,6 @@ CORUNNING_VARIANTS = ("section", "chains")
 _DEFAULT_DAMPING = ModalDampingLaw()
 DAMPING_LAWS = ("tuned", "paper", "table")
 """The modal damping laws by name (:class:`ModalOptions`)."""
-DAMPING_LAWS = ("tuned", "paper", "table")
-"""The modal damping laws by name (:class:`ModalOptions`)."""
 
 
 def _plain(value: Any) -> Any:
