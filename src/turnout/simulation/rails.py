@@ -390,8 +390,23 @@ class RouteRails:
             body[:, 2 * side : 2 * side + 2] = index
             lateral[:, 2 * side : 2 * side + 2] = SIDES[side] * (self.rail_offset_m + offset)
         return SectionSlots(
-            x_left, side_x, body, lateral, self.names, self.rail_offset_m, self.route
-        )
+            x_left, side_x, body, lateral, self.names, self.rail_offset_m, self.route,
+            self.zone_breaks(),
+        )  # fmt: skip
+
+    def zone_breaks(self) -> tuple[float, ...]:
+        """Where the paper's co-running zones meet, in left-wheel x [m]: 2 m ahead of the
+        switch toe (the first switch rail), 2 m ahead of the crossing panel (the first wing
+        rail) and 2 m behind the crossing rail's end, as UoB placed their zone breaks "a
+        distance before the regions of interest"; none on a plain line."""
+        lines = [line for side in self._lines for line in side]
+        switch = [ln.start for ln in lines if "switch_rail" in ln.name]
+        wing = [ln.start for ln in lines if "wing_rail" in ln.name]
+        nose = [ln.end for ln in lines if ln.name == "crossing_rail"]
+        if not (switch and wing and nose):
+            return ()
+        breaks = np.array([min(switch) - 2.0, min(wing) - 2.0, max(nose) + 2.0])
+        return tuple(float(x) for x in self.wheel_x(0, breaks))
 
     def section_grid(self, model: FEModel, reach: tuple[float, float]) -> FloatArray:
         """Positions of the left wheel [m] where a co-running section is tuned while the

@@ -38,6 +38,7 @@ from turnout.simulation.irregularity import irregularity_rows
 from turnout.simulation.pairs import ContactTables
 from turnout.simulation.rails import RouteRails
 from turnout.track.base import TrackFormulation
+from turnout.track.corunning_section import SectionSlots
 from turnout.track.moving_load import route_for
 from turnout.track.registry import build_formulation
 from turnout.vehicle import TrackGeometry, VehicleModel, load_vehicle
@@ -74,18 +75,37 @@ def build_simulation(case: Case, track: TrackFormulation | None = None) -> RunPa
     )
     wheel, rail = profiles_of(case)
     layout = Layout()
-    x = case.start_m + vehicle.axle_offsets
-    reach = (float(x.min()) - 1.0, float(x.max()) + case.distance_m + 1.0)
+    reach = _reach(case, vehicle)
     rails = _route_rails(case, model, rail, layout)
     tables = _contact_tables(case, rails, wheel, layout, reach)
     if track is None:
         slots = rails.section_slots(rails.section_grid(model, reach))
         options = case.options.along(
-            names := _bodies_in_reach(rails, reach), _tuning_positions(model, names, reach),
+            names := _bodies_in_reach(rails, reach),
+            _tuning_positions(model, names, reach),
             slots,
         )
         track = build_formulation(case.formulation, model, case.dt_s, options)
     return RunParts(case, model, vehicle, track, geometry, rails, tables)
+
+
+def section_slots(case: Case) -> SectionSlots:
+    """What the co-running section of ``case``'s wheelsets carries along its route, at the
+    positions where it is tuned (:meth:`RouteRails.section_slots`)."""
+    model = load_model(case.model, case.model_set)
+    rails = _route_rails(case, model, profiles_of(case)[1], Layout())
+    vehicle = VehicleModel.from_parameters(
+        load_vehicle(case.vehicle, case.vehicle_set or None), case.speed_m_per_s,
+        _vehicle_geometry(case),
+    )  # fmt: skip
+    reach = _reach(case, vehicle)
+    return rails.section_slots(rails.section_grid(model, reach))
+
+
+def _reach(case: Case, vehicle: VehicleModel) -> tuple[float, float]:
+    """The stretch of the route [m of arc length] the wheels reach in ``case``, 1 m spare."""
+    x = case.start_m + vehicle.axle_offsets
+    return float(x.min()) - 1.0, float(x.max()) + case.distance_m + 1.0
 
 
 def _vehicle_geometry(case: Case) -> TrackGeometry:
@@ -197,4 +217,4 @@ class Runner:
         return self.loop.run(progress)
 
 
-__all__ = ["Record", "RunParts", "Runner", "build_simulation", "profiles_of"]
+__all__ = ["Record", "RunParts", "Runner", "build_simulation", "profiles_of", "section_slots"]

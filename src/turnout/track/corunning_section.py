@@ -254,6 +254,9 @@ class SectionSlots:
         names: the rail bodies.
         support_m: half the distance between the sleeper's two ballast supports [m].
         route: the route's name, for the record.
+        zones: section abscissae [m] where the paper's zones meet (plain line, switch
+            panel, crossing panel, plain line): where the zone-constant variant changes its
+            parameters; empty on a plain line.
     """
 
     x: FloatArray
@@ -263,6 +266,7 @@ class SectionSlots:
     names: tuple[str, ...]
     support_m: float
     route: str = ""
+    zones: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
         g = self.x.size

@@ -31,6 +31,7 @@ the Gram products of those vectors are the receptance matrix.
 
 from __future__ import annotations
 
+import itertools
 import json
 import time
 from collections.abc import Callable
@@ -571,7 +572,8 @@ class SectionTable:
         return {
             "x": s.x, "side_x": s.side_x, "body": s.body, "lateral_m": s.lateral_m,
             "names": np.array(s.names, dtype=str), "support_m": np.array(s.support_m),
-            "route": np.array(s.route), "rows": self.rows, "frequency_hz": self.frequency_hz,
+            "route": np.array(s.route), "zones": np.array(s.zones, dtype=float),
+            "rows": self.rows, "frequency_hz": self.frequency_hz,
             "fe_static": self.fe_static, "fe_receptance": self.fe_receptance.astype(np.complex64),
             "model_name": np.array(self.model_name),
             "option_names": np.array(list(self.options), dtype=str),
@@ -584,6 +586,7 @@ class SectionTable:
             np.asarray(data["x"], dtype=float), np.asarray(data["side_x"], dtype=float),
             np.asarray(data["body"], dtype=np.int64), np.asarray(data["lateral_m"], dtype=float),
             tuple(str(n) for n in data["names"]), float(data["support_m"]), str(data["route"]),
+            tuple(float(z) for z in data["zones"]),
         )  # fmt: skip
         options = dict(
             zip(
@@ -611,10 +614,16 @@ def tune_section(
     n_frequencies: int = 60,
     min_rail_mass_length_m: float = 0.1,
     smoothing: float = 1.0,
+    zones: bool = False,
     matrices: SystemMatrices | None = None,
     progress: Callable[[str, int, int], None] | None = None,
 ) -> SectionTable:
     """Tune the co-running section to ``model`` at every position of ``slots``.
+
+    ``zones``: the paper's own variant (UoB in Simpack, whose masses could not vary during a
+    simulation): one parameter set per zone between ``slots.zones`` (plain line, switch
+    panel, crossing panel, plain line), fitted as below to the zone's mean FE receptance
+    matrix with its mean static compliance held (see :func:`_zone_rows`).
 
     ``min_rail_mass_length_m``: lower bound of each rail mass, in metres of its rail (as the
     point-chain tuning: the mass-like part of a rail's point impedance near 1 kHz);
@@ -659,10 +668,13 @@ def tune_section(
                 refit, present, static, h, omega, floors, smoothing, again, progress, fitted
             )
     rows[:, cs.SLOT_ON : cs.SLOT_ON + N_SLOTS] = on
+    if zones:
+        with threadpool_limits(1):
+            rows = _zone_rows(rows, present, static, h, omega, floors, slots)
     options = {
         "fmin_hz": float(f[0]), "fmax_hz": float(f[-1]), "n_frequencies": float(f.size),
         "min_rail_mass_length_m": float(min_rail_mass_length_m), "smoothing": float(smoothing),
-        "seconds": time.perf_counter() - start,
+        "zones": float(zones), "seconds": time.perf_counter() - start,
     }  # fmt: skip
     return SectionTable(slots, rows, f, static, h, model.name, options)
 
@@ -705,6 +717,40 @@ def _fit_positions(
         last = i
         if progress is not None:
             progress("fit", n + 1, len(order))
+    return out
+
+
+def _zone_rows(
+    rows: FloatArray,
+    present: NDArray[np.bool_],
+    static: FloatArray,
+    h: ComplexArray,
+    omega: FloatArray,
+    floors: FloatArray,
+    slots: SectionSlots,
+) -> FloatArray:
+    """Rows constant per zone: in each zone, the slots' most common occupation there, the FE
+    static compliance and receptance averaged over the zone's positions with that occupation,
+    and one fit per direction started from the continuous row nearest the zone's middle."""
+    out = rows.copy()
+    edges = np.r_[-np.inf, np.asarray(slots.zones, dtype=float), np.inf]
+    for lo, hi in itertools.pairwise(edges):
+        inside = np.flatnonzero((slots.x >= lo) & (slots.x < hi))
+        if inside.size == 0:
+            continue
+        kinds, counts = np.unique(present[inside], axis=0, return_counts=True)
+        mode = kinds[np.argmax(counts)]
+        same = inside[np.all(present[inside] == mode, axis=1)]
+        middle = same[same.size // 2]
+        row = rows[middle].copy()
+        for d in (0, 1):
+            fit = _Fit(
+                d, row, mode, static[same, d].mean(axis=0), h[same, d].mean(axis=0), omega,
+                floors[same].mean(axis=0),
+            )  # fmt: skip
+            theta, _ = fit.best([fit.theta_of(row)], None, 0.0)
+            row = fit.row(theta)
+        out[inside] = row
     return out
 
 
@@ -771,7 +817,7 @@ def cached_section_tuning(
     *,
     matrices: SystemMatrices | None = None,
     cache_dir: str | None = None,
-    **options: float,
+    **options: float | bool,
 ) -> SectionTable:
     """:func:`tune_section` through the project's cache (kind ``corunning``): the key is the
     FE matrices, the slots and the options; a damaged entry is warned about and tuned again."""
@@ -781,7 +827,7 @@ def cached_section_tuning(
         cache.matrix_hash(matrices.M, matrices.C, matrices.K),
         json.dumps(sorted(options.items())),
         cache.array_digest(slots.x, slots.side_x, slots.body, slots.lateral_m),
-        json.dumps([list(slots.names), slots.support_m]),
+        json.dumps([list(slots.names), slots.support_m, list(slots.zones)]),
     )
     stored = cache.load("corunning", key, cache_dir)
     if stored is not None:

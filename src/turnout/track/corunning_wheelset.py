@@ -57,6 +57,8 @@ class WheelsetCoRunning(TrackFormulation):
         table: a tuned :class:`SectionTable` or the path of one saved with :meth:`save`.
         scheme: the integrator (default Newmark's average acceleration).
         fmin_hz, fmax_hz, n_frequencies: the tuning band.
+        zones: the paper's variant, parameters constant per zone (:func:`~turnout.track.
+            corunning_section_tuning.tune_section`).
     """
 
     name = "corunning"
@@ -72,6 +74,7 @@ class WheelsetCoRunning(TrackFormulation):
         fmin_hz: float = 20.0,
         fmax_hz: float = 1000.0,
         n_frequencies: int = 60,
+        zones: bool = False,
         matrices: SystemMatrices | None = None,
     ) -> None:
         super().__init__(require_positive("dt", dt))
@@ -86,7 +89,7 @@ class WheelsetCoRunning(TrackFormulation):
                 )  # fmt: skip
             table = cached_section_tuning(
                 model, slots, matrices=matrices, fmin_hz=fmin_hz, fmax_hz=fmax_hz,
-                n_frequencies=n_frequencies,
+                n_frequencies=n_frequencies, zones=zones,
             )  # fmt: skip
         if model is not None and table.model_name and table.model_name != model.name:
             raise InputError("table", table.model_name, f"a table tuned to model {model.name!r}")

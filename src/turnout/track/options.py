@@ -43,6 +43,8 @@ from turnout.validation import (
 
 CORUNNING_VARIANTS = ("section", "chains")
 """The co-running track models: a shared-sleeper section per wheelset, or a chain per point."""
+CORUNNING_TUNINGS = ("continuous", "zones")
+"""How the section's parameters vary along the route: tuned everywhere, or per zone."""
 
 _DEFAULT_DAMPING = ModalDampingLaw()
 DAMPING_LAWS = ("tuned", "paper", "table")
@@ -324,6 +326,10 @@ class CoRunningOptions(_Integrated):
 
     variant: str = "section"
     """``section`` (a shared-sleeper section per wheelset) or ``chains`` (a chain per point)."""
+    tuning: str = "continuous"
+    """``section``: ``continuous`` (parameters tuned at every support and mid-span along the
+    route) or ``zones`` (the paper's own: constant per zone, plain line, switch panel,
+    crossing panel)."""
     table: str | None = None
     """A saved tuning table (``.npz``) to use instead of tuning (of the chosen variant)."""
     rails: tuple[str, ...] | None = None
@@ -344,6 +350,7 @@ class CoRunningOptions(_Integrated):
     def __post_init__(self) -> None:
         super().__post_init__()
         require_choice("variant", self.variant, CORUNNING_VARIANTS)
+        require_choice("tuning", self.tuning, CORUNNING_TUNINGS)
         set_validated(self, "table", _optional_path("table", self.table))
         if self.rails is not None:
             rails = self.rails
@@ -394,7 +401,7 @@ class CoRunningOptions(_Integrated):
             return {
                 "variant": "section", "table": self.table, "scheme": self.scheme(),
                 "slots": self.slots, "fmin_hz": self.fmin_hz, "fmax_hz": self.fmax_hz,
-                "n_frequencies": self.n_frequencies,
+                "n_frequencies": self.n_frequencies, "zones": self.tuning == "zones",
             }  # fmt: skip
         return {
             "variant": "chains",
