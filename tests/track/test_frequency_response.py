@@ -7,6 +7,7 @@ import json
 import numpy as np
 from typer.testing import CliRunner
 
+import turnout
 from turnout.analysis.receptance import receptance
 from turnout.cli import app
 from turnout.design import PlainLineDesign
@@ -31,14 +32,19 @@ def test_fe_frequency_response_is_the_direct_receptance():
     np.testing.assert_allclose(full, direct, rtol=1e-10, atol=1e-22)
 
 
-def amplitude(formulation: str, out, *options: str) -> np.ndarray:
-    extra = [arg for option in options for arg in ("--option", option)]
+def amplitude(formulation: str, out, **options: object) -> np.ndarray:
+    if options:  # the CLI's receptance takes no formulation options: the API does
+        done = turnout.analyse_receptance(
+            overrides={"length": 12.0}, at="left_rail:5.7", n=5, fmin_hz=20.0, fmax_hz=1000.0,
+            formulation=formulation, options=options, out=out,
+        )  # fmt: skip
+        return np.abs(done.receptance.point(0))
     result = CliRunner().invoke(
         app,
         [
             "receptance", "--set", "length=12", "--at", "left_rail:5.7", "--n", "5",
             "--fmin", "20", "--fmax", "1000", "--formulation", formulation, "--json",
-            "--out", str(out), *extra,
+            "--out", str(out),
         ],
     )  # fmt: skip
     assert result.exit_code == 0, result.output
@@ -52,7 +58,7 @@ def test_the_papers_modal_peak_shift_and_its_cure(tmp_path):
     fe = amplitude("fe", tmp_path)
     assert np.max(np.abs(amplitude("modal-complex", tmp_path) / fe - 1.0)) < 0.25
     assert np.max(np.abs(amplitude("corunning", tmp_path) / fe - 1.0)) < 0.5
-    modal = amplitude("modal", tmp_path, "damping_law=paper")
+    modal = amplitude("modal", tmp_path, damping_law="paper")
     assert abs(modal[0] / fe[0] - 1.0) > 0.15  # 20 Hz: the peak shift
 
 

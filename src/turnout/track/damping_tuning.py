@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 import scipy.optimize as so
@@ -30,12 +30,22 @@ from turnout import cache
 from turnout.analysis.points import reference_points
 from turnout.analysis.receptance import frequency_grid, receptance
 from turnout.fe.assembly import SystemMatrices
+from turnout.fe.model import FEModel
 from turnout.track.base import ContactPoints
 from turnout.track.damping import ModalDampingLaw
 from turnout.track.loads import PointMapper
 
-if TYPE_CHECKING:
-    from turnout.track.modal import ModalSuperposition
+
+class ModalModel(Protocol):
+    """What the tuning reads of a real-mode formulation (:class:`~turnout.track.modal.
+    ModalSuperposition`)."""
+
+    model: FEModel
+    frequencies_hz: NDArray[np.float64]
+    shapes: NDArray[np.float64]
+
+    def residual_at(self, points: ContactPoints) -> NDArray[np.float64]: ...
+
 
 FMIN_HZ = 20.0
 FMAX_HZ = 2000.0
@@ -60,7 +70,7 @@ class TunedDamping:
 
 
 def tuned_damping_law(
-    track: ModalSuperposition, matrices: SystemMatrices, cache_dir: Path | None = None
+    track: ModalModel, matrices: SystemMatrices, cache_dir: Path | None = None
 ) -> TunedDamping:
     """The damping law of ``track``'s modes (and static correction) fitted to the FE
     receptance at its model's reference nodes (module docstring), from the cache if there."""

@@ -42,6 +42,7 @@ from turnout.track.residual import (
     ResidualFlexibility,
     ResidualKernel,
     no_residual,
+    rail_dofs,
     residual_compliance,
     residual_motion,
     residual_refresh,
@@ -136,8 +137,6 @@ class ModalSuperposition(TrackFormulation):
             raise InputError("static_correction", on, "true or false")
         self.residual: ResidualFlexibility | None = None
         if on:
-            from turnout.track.modal_complex import rail_dofs
-
             self.residual = ResidualFlexibility(
                 self.model, matrices, table, row_of, weights, rail_dofs(self.model)
             )

@@ -46,14 +46,13 @@ from numpy.typing import NDArray
 from turnout import cache
 from turnout.errors import InputError, TurnoutError
 from turnout.fe.assembly import SystemMatrices, assemble
-from turnout.fe.dofs import RY, RZ, UY, UZ
 from turnout.fe.model import FEModel
 from turnout.track import kernels
 from turnout.track.base import ContactPoints, FloatArray, RailState
 from turnout.track.damping import ModalDampingLaw
 from turnout.track.loads import as_vector
 from turnout.track.modal import ModalSuperposition, register_modal
-from turnout.track.residual import ResidualKernel
+from turnout.track.residual import ResidualKernel, rail_dofs
 from turnout.track.slots import ModalTable, Slots, slot_columns
 from turnout.validation import require_positive
 
@@ -227,14 +226,6 @@ def first_order_hold_complex(lam: ComplexArray, dt: float) -> tuple[ComplexArray
     Z[:, 1, 2] = 1.0
     E = sla.expm(Z)
     return E[:, 0, 0], E[:, 0, 1], E[:, 0, 2]
-
-
-def rail_dofs(model: FEModel) -> NDArray[np.int64]:
-    """Sorted active dofs of the rail nodes (the only ones a contact point touches)."""
-    index = model.dofs.index
-    dofs = [index[model.rail(r).nodes][:, [UY, UZ, RY, RZ]].ravel() for r in model.rail_names]
-    all_dofs = np.unique(np.concatenate(dofs))
-    return all_dofs[all_dofs >= 0].astype(np.int64)
 
 
 def _real_product(S: ComplexArray, y: ComplexArray) -> FloatArray:

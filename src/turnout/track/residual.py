@@ -29,6 +29,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from turnout.fe.assembly import SystemMatrices
+from turnout.fe.dofs import RY, RZ, UY, UZ
 from turnout.fe.model import FEModel
 from turnout.fe.solvers import factorize_spd
 from turnout.track.base import KERNEL_NOT_PREPARED, ContactPoints, FloatArray, IntArray
@@ -38,6 +39,14 @@ from turnout.track.loads import PointMapper, interpolation_matrix
 STATIC_TRUNCATION = 1e-10
 """K⁻¹ entries below this fraction of a column's largest are dropped (the residual is ~1 % of
 the static flexibility at a 2 kHz cut-off: 1e-10 keeps it to ~1e-8 of itself)."""
+
+
+def rail_dofs(model: FEModel) -> NDArray[np.int64]:
+    """Sorted active dofs of the rail nodes (the only ones a contact point touches)."""
+    index = model.dofs.index
+    dofs = [index[model.rail(r).nodes][:, [UY, UZ, RY, RZ]].ravel() for r in model.rail_names]
+    all_dofs = np.unique(np.concatenate(dofs))
+    return all_dofs[all_dofs >= 0].astype(np.int64)
 
 
 class ResidualKernel(NamedTuple):
