@@ -226,14 +226,14 @@ def receptance_matrix(row: FloatArray, omega: FloatArray) -> NDArray[np.complex1
     rhs = np.zeros((N_DOFS, 2 * N_SLOTS), dtype=complex)
     rhs[np.arange(2 * N_SLOTS), np.arange(2 * N_SLOTS)] = 1.0
     X = np.linalg.solve(A, np.broadcast_to(rhs, (w.shape[0], N_DOFS, 2 * N_SLOTS)))
-    return X[:, : 2 * N_SLOTS, :]
+    return np.asarray(X[:, : 2 * N_SLOTS, :], dtype=np.complex128)
 
 
 def static_compliance(row: FloatArray) -> FloatArray:
     """(8, 8) static compliance [m/N] between the rail dofs of ``row``'s section."""
     M, C, K = (np.empty((N_DOFS, N_DOFS)) for _ in range(3))
     assemble(np.ascontiguousarray(row, dtype=float), M, C, K)
-    return np.linalg.inv(K)[: 2 * N_SLOTS, : 2 * N_SLOTS]
+    return np.asarray(np.linalg.inv(K)[: 2 * N_SLOTS, : 2 * N_SLOTS], dtype=np.float64)
 
 
 def n_dofs_of(row: FloatArray) -> int:

@@ -210,23 +210,29 @@ class _Fit:
         self.norm_pairs = np.sqrt(
             np.abs(h_fe[self.pair_a, self.pair_a]) * np.abs(h_fe[self.pair_b, self.pair_b])
         )
+        slots = [int(s) for s in p]
+        self.log_index: list[int]
         if direction == 0:
-            self.log_index = [6 * s + cs.MASS_Y for s in p] + [6 * s + cs.PAD_C_Y for s in p]
+            self.log_index = [6 * s + cs.MASS_Y for s in slots]
+            self.log_index += [6 * s + cs.PAD_C_Y for s in slots]
             self.log_index += [cs.SLEEPER_MASS_Y, cs.BALLAST_MASS_Y]
             self.log_index += [cs.BALLAST_C_Y, cs.GROUND_C_Y]
             self.n_logit = 2
         else:
-            self.log_index = [6 * s + cs.MASS_Z for s in p] + [6 * s + cs.PAD_C_Z for s in p]
+            self.log_index = [6 * s + cs.MASS_Z for s in slots]
+            self.log_index += [6 * s + cs.PAD_C_Z for s in slots]
             self.log_index += [cs.SLEEPER_MASS_Z, cs.SLEEPER_INERTIA]
             for side in (0, 1):
-                b = cs.SIDE_Z + 5 * side
-                self.log_index += [b + cs.BALLAST_MASS_Z, b + cs.BALLAST_C_Z, b + cs.GROUND_C_Z]
+                z = cs.SIDE_Z + 5 * side
+                self.log_index += [z + cs.BALLAST_MASS_Z, z + cs.BALLAST_C_Z, z + cs.GROUND_C_Z]
             self.n_logit = 4
         n_log = len(self.log_index)
         lower, upper = [], []
         for i in self.log_index:
+            lo: float
+            hi: float
             if i < 6 * N_SLOTS and i % 6 in (cs.MASS_Y, cs.MASS_Z):
-                lo, hi = rail_floor[i // 6], _MAX_MASS
+                lo, hi = float(rail_floor[i // 6]), _MAX_MASS
             elif i in _MASSES:
                 lo, hi = 1.0, _MAX_MASS
             else:
@@ -348,7 +354,9 @@ class _Fit:
         A = (K[np.ix_(d, d)] - w**2 * M[np.ix_(d, d)]) + 1j * w * C[np.ix_(d, d)]
         E = np.zeros((d.size, N_SLOTS))
         E[np.arange(N_SLOTS), np.arange(N_SLOTS)] = 1.0  # the rail dofs come first
-        X = np.linalg.solve(A, np.broadcast_to(E, (w.shape[0], d.size, N_SLOTS)))
+        X = np.asarray(
+            np.linalg.solve(A, np.broadcast_to(E, (w.shape[0], d.size, N_SLOTS))), dtype=complex
+        )
         return X, X[:, :N_SLOTS, :]
 
     def residuals(self, theta: FloatArray, prior: FloatArray | None, weight: float) -> FloatArray:
@@ -376,7 +384,7 @@ class _Fit:
         n_log = len(self.log_index)
         column = {int(q): i for i, q in enumerate(self.params)}
         for j, q in enumerate(self.log_index):  # row[q] = exp θ_j
-            dp[column[q], j] = row[q]
+            dp[column[int(q)], j] = row[q]
         step = 1e-6
         for j in range(n_log, self.n):  # the springs of the shares: central differences
             t = theta.copy()

@@ -62,6 +62,7 @@ class WheelsetCoRunning(TrackFormulation):
     """
 
     name = "corunning"
+    _step: tuple[ContactPoints, FloatArray, FloatArray] | None
 
     def __init__(
         self,
@@ -211,7 +212,7 @@ class WheelsetCoRunning(TrackFormulation):
         if n_sections:
             self.p[:] = self._rows[0]
         self._started = n_sections > 0
-        self._step: tuple[ContactPoints, FloatArray, FloatArray] | None = None
+        self._step = None
 
     def _check(self, points: ContactPoints) -> None:
         n = self._sections_of(points)
