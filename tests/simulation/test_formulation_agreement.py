@@ -27,7 +27,7 @@ What is shortened, and why the agreement found on it stands for the full model's
 the turnout model of the design, cut by the design's ``window`` to the stretch the vehicle
 stands on: 21–54 m of model x for the through run (the crossing panel and the closure rails
 under the trailing bogie: 9,306 dofs, 1,594 modes below 2 kHz), −24–12 m for the diverging run
-(the front plain line and the switch panel's first 12 m: fewer modes still), instead of
+(the front plain line and the switch panel's first 12 m: 6,917 dofs, 1,198 modes), instead of
 −46.8–61.8 m (the 47 m front extension and the whole turnout, 24,804 dofs). Inside the window
 the model is the full model's: the same rail bodies (stock, switch and closure rails, wing
 rails, the crossing rail with its nose, check rails), the same sections (the switch rail's
@@ -47,7 +47,10 @@ about, and the features that test each formulation are all there: the impact at 
 rail and nose, stock and switch rail: co-running's independent chains), the transfer to the
 switch rail.
 
-Cost: everything is computed once per session, by two processes with one BLAS thread each
+Cost (measured with ``-n 2`` on a 2-core machine shared with other jobs, numba's cache cold):
+about 270 CPU s in all, the larger of the two processes ~130 CPU s; the co-running tuning,
+the complex modes and the compiled loop of each formulation (compiled once per process) are
+most of it. Everything is computed once per session, by two processes with one BLAS thread each
 (OpenBLAS's threads made the Lanczos of the modes four times slower on 2 cores), whose runs
 xdist's workers share (the first to get here makes them under a file lock, the other waits
 and reads them); the cache (modes, complex modes, co-running tunings, contact tables) is a
