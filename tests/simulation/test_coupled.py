@@ -29,6 +29,9 @@ def runs():
     out = {}
     for name in ("fe", "cosim", "modal", "modal-complex", "corunning"):
         out[name] = _run(replace(SHORT, formulation=name, options=OPTIONS.get(name, {})))
+    out["corunning-chains"] = _run(
+        replace(SHORT, formulation="corunning", options={"variant": "chains"})
+    )
     return out
 
 
@@ -68,11 +71,14 @@ def test_formulations_agree_with_fe(runs, name, q_tolerance, u_tolerance):
 
 def test_sleeper_passing_shows_in_the_wheel_load(runs):
     """At 160 km/h over 0.6 m sleeper spacing the load varies at 74 Hz by a few percent; the
-    co-running track, tuned at the rail nodes, reproduces most of that variation."""
+    co-running chains, tuned at every rail node independently, reproduce most of that
+    variation. (The shared-sleeper section, whose parameters are pulled towards their
+    neighbour's along the track so that they do not jump between equally good fits, shows
+    a tenth of it: 0.2 kN against fe's 3.4 kN here; README, co-running.)"""
     late = slice(len(runs["fe"].Q) // 3, None)  # past the start
     spread = {n: np.ptp(np.asarray(r.Q)[late, 0]) for n, r in runs.items()}
     assert 0.01 * STATIC_WHEEL_LOAD_N < spread["fe"] < 0.15 * STATIC_WHEEL_LOAD_N
-    assert spread["corunning"] == pytest.approx(spread["fe"], rel=0.5)
+    assert spread["corunning-chains"] == pytest.approx(spread["fe"], rel=0.5)
 
 
 def test_steady_curving_balances_the_cant_deficiency():

@@ -5,7 +5,9 @@ the wheelset's section (:mod:`turnout.track.corunning_section`) are fitted, late
 vertical separately, to the FE model's **receptance matrix** between the rail points the
 section carries there: the point terms of every rail body and the transfer terms between them
 (left–right, stock–switch, wing–nose), over a wide band (60 log-spaced frequencies from 20 Hz
-to 1 kHz by default), with the static point stiffness of every rail body held **exactly**:
+to 2 kHz by default: the crossing impact P1 lies near 1 kHz, and a band ending there leaves the
+rails' response above it free — two fits of equal error to 1 kHz gave P1 +8 % and +41 % of
+``fe``), with the static point stiffness of every rail body held **exactly**:
 
 - unknowns θ: the logarithms of the rail masses and pad dampers of the slots that hold a body,
   of the sleeper, ballast masses (and the sleeper's roll inertia) and of the ballast and ground
@@ -66,7 +68,9 @@ _MAX_LOGIT = 12.0
 _FOUNDATION_SHARE = 0.98  # most of a rail's static compliance the foundation may take
 _PAD_FLOOR = 0.02  # least share of a rail's static compliance left to its pad
 _RESTART_RATIO = 2.0
-TUNING_VERSION = 3
+TUNING_VERSION = 6
+RAIL_PULL = 0.2
+"""The smoothing's weight on the rails' own parameters, relative to the shared ones'."""
 """Part of every cached table's key: raised when the fit itself changes."""
 
 
@@ -247,6 +251,11 @@ class _Fit:
         self.w = np.stack([(self.a - b) / (2 * self.a), (self.a + b) / (2 * self.a)])  # (2, 4)
         self.clamped = False
         self._prepare_geometry()
+        # the pull towards the neighbour: full on the shared sleeper and ballast (one body
+        # along the track), weaker on each rail's own mass and pad, which follow the
+        # stiffness variation between sleepers
+        n_slot = 2 * len(slots)
+        self.pull = np.r_[np.full(n_slot, RAIL_PULL), np.ones(self.n - n_slot)]
 
     # θ ↔ row
     def row(self, theta: FloatArray) -> FloatArray:
@@ -374,7 +383,7 @@ class _Fit:
             r = (H[:, a, b].T - self.h_pairs) / self.norm_pairs
             parts += [r.real.ravel(), r.imag.ravel()]
         if prior is not None:
-            parts.append(weight * (theta - prior))
+            parts.append(weight * self.pull * (theta - prior))
         return np.concatenate(parts)
 
     def jacobian(self, theta: FloatArray, prior: FloatArray | None, weight: float) -> FloatArray:
@@ -403,7 +412,7 @@ class _Fit:
             parts += [r.real.reshape(self.n, -1), r.imag.reshape(self.n, -1)]
         J = np.concatenate(parts, axis=1).T
         if prior is not None:
-            J = np.vstack([J, weight * np.eye(self.n)])
+            J = np.vstack([J, weight * np.diag(self.pull)])
         return J
 
     def _dH(self, X: ComplexArray) -> ComplexArray:
@@ -618,7 +627,7 @@ def tune_section(
     slots: SectionSlots,
     *,
     fmin_hz: float = 20.0,
-    fmax_hz: float = 1000.0,
+    fmax_hz: float = 2000.0,
     n_frequencies: int = 60,
     min_rail_mass_length_m: float = 0.1,
     smoothing: float = 1.0,
@@ -700,17 +709,21 @@ def _fit_positions(
     warm: FloatArray | None = None,
 ) -> FloatArray:
     """Fit ``rows`` (copied) at ``positions`` in order, both directions; ``warm``: rows to
-    start each position from (else the previous position's solution)."""
+    start each position from (else the previous position's solution, which each fit is also
+    pulled towards: the parameters vary smoothly along the track instead of jumping between
+    equally good fits; a prior on every other position instead, support to support and
+    mid-span to mid-span, let the two kinds drift apart: twice fe's sleeper-passing load
+    variation on plain line)."""
     out = rows.copy()
     previous: list[tuple[FloatArray, float] | None] = [None, None]
-    last = -10
     order = list(positions)
+    done: set[int] = set()
     for n, i in enumerate(order):
-        contiguous = i == last + 1
+        kin = i - 1 if i - 1 in done else None
         for d in (0, 1):
             fit = _Fit(d, out[i], present[i], static[i, d], h[i, d], omega, floors[i])
-            seed = warm[i] if warm is not None else (out[i - 1] if contiguous else None)
-            prior = fit.theta_of(out[i - 1]) if contiguous else None
+            seed = warm[i] if warm is not None else (out[kin] if kin is not None else None)
+            prior = fit.theta_of(out[kin]) if kin is not None else None
             weight = smoothing if prior is not None else 0.0
             if seed is None:
                 theta, cost = fit.best(fit.starts(), None, 0.0)
@@ -722,7 +735,7 @@ def _fit_positions(
             row = fit.row(theta)
             out[i] = row
             previous[d] = (theta, cost)
-        last = i
+        done.add(i)
         if progress is not None:
             progress("fit", n + 1, len(order))
     return out

@@ -73,7 +73,7 @@ class WheelsetCoRunning(TrackFormulation):
         table: SectionTable | str | Path | None = None,
         scheme: GeneralizedAlpha | None = None,
         fmin_hz: float = 20.0,
-        fmax_hz: float = 1000.0,
+        fmax_hz: float = 2000.0,
         n_frequencies: int = 60,
         zones: bool = False,
         matrices: SystemMatrices | None = None,

@@ -339,8 +339,9 @@ class CoRunningOptions(_Integrated):
     pads, mid-spans and body ends)."""
     fmin_hz: float = 20.0
     """The tuned receptance's lowest frequency [Hz] …"""
-    fmax_hz: float = 1000.0
-    """… and highest [Hz]."""
+    fmax_hz: float | None = None
+    """… and highest [Hz] (None: 2 kHz for the section, whose crossing impact P1 lies near
+    1 kHz and needs the rail's response above it fitted too; 1 kHz for the chains)."""
     n_frequencies: int = 60
     """Frequencies of the tuning (log spaced)."""
     slots: Any = field(default=None, repr=False, compare=False, metadata={"internal": True})
@@ -369,12 +370,20 @@ class CoRunningOptions(_Integrated):
         elif positions is not None:
             set_validated(self, "positions", _floats("positions", positions, allowed))
         fmin = require_positive("fmin_hz", self.fmin_hz)
-        fmax = require_positive("fmax_hz", self.fmax_hz)
+        fmax = require_positive("fmax_hz", self.tuned_up_to_hz)
         if fmax <= fmin:
             raise InputError("fmax_hz", self.fmax_hz, f"greater than fmin_hz = {fmin:g} Hz")
         set_validated(self, "fmin_hz", fmin)
-        set_validated(self, "fmax_hz", fmax)
+        if self.fmax_hz is not None:
+            set_validated(self, "fmax_hz", fmax)
         require_positive_int("n_frequencies", self.n_frequencies)
+
+    @property
+    def tuned_up_to_hz(self) -> float:
+        """The tuning band's highest frequency [Hz]: ``fmax_hz``, or the variant's default."""
+        if self.fmax_hz is not None:
+            return float(self.fmax_hz)
+        return 2000.0 if self.variant == "section" else 1000.0
 
     def for_points(self) -> Self:
         return self.with_changes(variant="chains") if self.variant == "section" else self
@@ -400,7 +409,7 @@ class CoRunningOptions(_Integrated):
         if self.variant == "section":
             return {
                 "variant": "section", "table": self.table, "scheme": self.scheme(),
-                "slots": self.slots, "fmin_hz": self.fmin_hz, "fmax_hz": self.fmax_hz,
+                "slots": self.slots, "fmin_hz": self.fmin_hz, "fmax_hz": self.tuned_up_to_hz,
                 "n_frequencies": self.n_frequencies, "zones": self.tuning == "zones",
             }  # fmt: skip
         return {
@@ -410,7 +419,7 @@ class CoRunningOptions(_Integrated):
             "rails": None if self.rails is None else list(self.rails),
             "positions": positions,
             "fmin_hz": self.fmin_hz,
-            "fmax_hz": self.fmax_hz,
+            "fmax_hz": self.tuned_up_to_hz,
             "n_frequencies": self.n_frequencies,
         }
 
