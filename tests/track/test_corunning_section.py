@@ -14,17 +14,16 @@ import numpy as np
 import pytest
 
 from turnout.analysis.receptance import receptance
+from turnout.design import PlainLineDesign
 from turnout.errors import InputError
 from turnout.fe.assembly import assemble
 from turnout.fe.interpolation import point_map
 from turnout.model import build_plain_line
-from turnout.design import PlainLineDesign
 from turnout.track import ContactPoints
 from turnout.track import corunning_section as cs
 from turnout.track.corunning_section import SectionSlots, receptance_matrix, static_compliance
-from turnout.track.corunning_section_tuning import tune_section
+from turnout.track.corunning_section_tuning import SectionTable, tune_section
 from turnout.track.corunning_wheelset import WheelsetCoRunning
-from turnout.track.corunning_section_tuning import SectionTable
 
 A = 0.75  # m: support half-span
 
@@ -113,7 +112,7 @@ def test_compiled_step_reaches_the_harmonic_response_of_the_closed_form_receptan
     points = ContactPoints(("left_rail",) * 2 + ("right_rail",) * 2, np.full(4, 5.0))
     track.static(points, np.zeros((4, 2)))
     f_hz, dt = 500.0, 1e-5
-    n = int(round(0.15 / dt))
+    n = round(0.15 / dt)
     z = np.empty((n, 4))
     for i in range(n):
         F = np.zeros((4, 2))
