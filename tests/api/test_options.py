@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import turnout
+from turnout.track.corunning_wheelset import WheelsetCoRunning
 from turnout.errors import InputError
 from turnout.simulation.case import Case, case_from_dict
 from turnout.track.options import (
@@ -41,9 +42,23 @@ def test_one_list_of_names_in_the_papers_order():
 @pytest.mark.parametrize("name", FORMULATIONS)
 def test_the_options_map_onto_the_constructor(name):
     accepted = inspect.signature(formulation_class(name).__init__).parameters
-    kwargs = options_for(name).kwargs()
+    kwargs = options_for(name, {"variant": "chains"} if name == "corunning" else None).kwargs()
+    kwargs.pop("variant", None)  # co-running's registry factory takes it: the class it builds
     assert set(kwargs) <= set(accepted), set(kwargs) - set(accepted)
     assert "matrices" in accepted  # build_formulation passes the assembled model's
+
+
+def test_the_corunning_section_options_map_onto_its_constructor():
+    accepted = inspect.signature(WheelsetCoRunning.__init__).parameters
+    kwargs = CoRunningOptions().kwargs()
+    assert kwargs.pop("variant") == "section" and kwargs["fmax_hz"] == 2000.0
+    assert set(kwargs) <= set(accepted), set(kwargs) - set(accepted)
+    assert CoRunningOptions(variant="chains").kwargs()["fmax_hz"] == 1000.0
+    assert CoRunningOptions().for_points().variant == "chains"
+    with pytest.raises(InputError, match="variant"):
+        CoRunningOptions(variant="section-per-rail")
+    with pytest.raises(InputError, match="tuning"):
+        CoRunningOptions(tuning="zone")
 
 
 def test_an_unknown_option_names_the_nearest_known_one():
@@ -93,7 +108,9 @@ def test_a_table_names_where_the_bad_value_is():
 
 
 def test_values_are_normalised_and_round_trip():
-    options = CoRunningOptions(rails=["left_rail"], positions={"left_rail": np.arange(3.0)})
+    options = CoRunningOptions(
+        variant="chains", rails=["left_rail"], positions={"left_rail": np.arange(3.0)}
+    )
     assert options.rails == ("left_rail",) and options.positions == {"left_rail": (0.0, 1.0, 2.0)}
     assert CoRunningOptions.from_dict(options.to_dict()) == options
     json.dumps(options.to_dict())
@@ -107,12 +124,18 @@ def test_values_are_normalised_and_round_trip():
 
 
 def test_corunning_is_tuned_where_told_else_along_the_rails_given():
-    filled = CoRunningOptions().along(["left_rail", "right_rail"], {"left_rail": [1.0, 2.0]})
+    chains = CoRunningOptions(variant="chains")
+    filled = chains.along(["left_rail", "right_rail"], {"left_rail": [1.0, 2.0]})
     assert filled.rails == ("left_rail",) and filled.positions == {"left_rail": (1.0, 2.0)}
-    mine = CoRunningOptions(positions=(5.0,))
+    mine = CoRunningOptions(variant="chains", positions=(5.0,))
     assert mine.along(["left_rail"], {"left_rail": [1.0]}) is mine
-    assert CoRunningOptions().along(["left_rail"]).rails == ("left_rail",)
+    assert chains.along(["left_rail"]).rails == ("left_rail",)
     assert FEOptions().along(["left_rail"]) == FEOptions()
+    slots = object()  # the section takes the route's slots, and nothing else from along()
+    section = CoRunningOptions().along(["left_rail"], {"left_rail": [1.0]}, slots)
+    assert section.slots is slots and section.rails is None and section.to_dict() == (
+        CoRunningOptions().to_dict()
+    )
 
 
 def test_the_case_holds_typed_options():

@@ -44,7 +44,12 @@ from turnout.simulation.loop import (
 from turnout.simulation.newton import newton_work
 from turnout.simulation.pairs import ContactTables
 from turnout.simulation.rails import RouteRails
-from turnout.track.base import KERNEL_NOT_PREPARED, ContactPoints, TrackFormulation
+from turnout.track.base import (
+    KERNEL_NOT_PREPARED,
+    POINTS_PER_WHEELSET,
+    ContactPoints,
+    TrackFormulation,
+)
 from turnout.vehicle import VehicleModel, static_equilibrium
 from turnout.vehicle.layout import WHEELSET_SLICE
 
@@ -360,7 +365,24 @@ class Loop:
             cpu_s = time.process_time() - cpu + track.worker_cpu_s() - worker
         if done % self.every != 0:
             record(st, rec)  # the last step done
+        _label_carried(rec, track, self.rails.names)
         return _record(rec, self.rails.names, cpu_s, complete, st)
+
+
+def _label_carried(rec: Recording, track: TrackFormulation, names: tuple[str, ...]) -> None:
+    """Name the body of an untouched pair where the track model carries one there (a
+    co-running section's switch rail ahead of its toe): its recorded displacement is that
+    body's, so the per-body displacement shows it."""
+    n = int(rec.filled[0])
+    carried = track.carried_bodies(rec.wheel_x[:n, 0::2].reshape(-1))
+    if carried is None or n == 0:
+        return
+    index = {name: i for i, name in enumerate(names)}
+    n_axles = rec.wheel_x.shape[1] // 2
+    slots = np.array([[index.get(b, -1) for b in row] for row in carried], dtype=np.int64)
+    slots = slots.reshape(n, n_axles * POINTS_PER_WHEELSET)
+    empty = rec.pair_body[:n] < 0
+    rec.pair_body[:n][empty] = slots[empty]
 
 
 def _recording(rows: int, st: LoopState) -> Recording:

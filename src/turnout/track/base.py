@@ -219,6 +219,14 @@ class TrackFormulation(ABC):
                 return TrackDofs.moving(per_point * POINTS_PER_WHEELSET, n_wheelsets)
         raise NotImplementedError(f"{self.name or type(self).__name__} does not say its dofs")
 
+    def carried_bodies(self, x_left: FloatArray) -> list[list[str]] | None:
+        """For a track model moving with the wheelsets: the rail body each of a wheelset's
+        :data:`POINTS_PER_WHEELSET` pair slots carries with its left wheel at ``x_left`` (m,)
+        [m] ("" none), also where the slot's wheel touches nothing (a co-running section keeps
+        the switch rail on board ahead of its toe, and reports its displacement there); None
+        for a model whose points are only the pairs (the default)."""
+        return None
+
     def channels(self) -> dict[str, FloatArray]:
         """Extra quantities worth recording (sleeper or ballast forces where modelled)."""
         return {}

@@ -102,6 +102,7 @@ class WheelsetCoRunning(TrackFormulation):
         self._coefficients = np.array([dt, s.beta, s.gamma, s.alpha_m, s.alpha_f, *mck])
         self._positions = np.ascontiguousarray(table.slots.x, dtype=float)
         self._rows = np.ascontiguousarray(table.rows, dtype=float)
+        self._carried = table.carried()
         self._kernel: SectionKernel | None = None
         self._start(0)
 
@@ -183,6 +184,17 @@ class WheelsetCoRunning(TrackFormulation):
                             i, j = 2 * (4 * a + s) + d, 2 * (4 * a + t) + e
                             out[:, i, j] = H[:, 4 * d + s, 4 * e + t]
         return out
+
+    def carried_bodies(self, x_left: FloatArray) -> list[list[str]]:
+        """The body each slot's rail stands for at the positions ``x_left`` [m] (the nearest
+        tuning position's, :meth:`SectionTable.carried`): the switch rail ahead of its toe."""
+        x = np.asarray(x_left, dtype=float)
+        s = self._positions
+        i = np.clip(np.searchsorted(s, x), 1, s.size - 1)
+        nearest = np.where(np.abs(x - s[i - 1]) <= np.abs(s[i] - x), i - 1, i)
+        carried = self._carried[nearest]
+        names = self.table.slots.names
+        return [[names[b] if b >= 0 else "" for b in row] for row in carried]
 
     def channels(self) -> dict[str, FloatArray]:
         """Sleeper motion under each wheelset [m, rad]: ``sleeper_displacement`` (sections, 3)
