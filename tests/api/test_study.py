@@ -39,13 +39,28 @@ def test_the_cutoff_study_runs_over_the_crossing_panel(tmp_path):
         "through", ["fe"], [750.0], out=tmp_path, cases_dir=REPO / "cases"
     )
     cut = [t for t in study.tasks if t.cutoff_hz is not None]
-    assert [t.case.start_m for t in cut] == [40.0]
+    assert [t.case.start_m for t in cut] == [40.0, 40.0]  # without and with the correction
     assert cut[0].case.start_m + cut[0].case.distance_m >= 50.0  # past the crossing
     assert study.tasks[0].case.start_m == -25.0 and study.tasks[0].case.route == "through"
     both = turnout.Study.comparison("both", ["fe"], [750.0], cases_dir=REPO / "cases")
     assert [t.label for t in both.tasks] == [
-        "through-fe", "through-modal-cutoff-750Hz", "diverging-fe",
+        "through-fe", "through-modal-cutoff-750Hz", "through-modal-cutoff-750Hz-corrected",
+        "diverging-fe",
     ]  # fmt: skip
+    assert [t.static_correction for t in both.tasks] == [False, False, True, False]
+    # by default corrected only at 250, 500, 750 and 2000 Hz of the cut-offs asked for
+    study = turnout.Study.comparison(
+        "through", ["fe"], [100.0, 750.0, 1000.0], out=tmp_path, cases_dir=REPO / "cases"
+    )
+    assert [t.label for t in study.tasks if t.static_correction] == [
+        "through-modal-cutoff-750Hz-corrected"
+    ]
+    every = turnout.Study.comparison(
+        "through", ["fe"], [100.0, 750.0], cases_dir=REPO / "cases", corrected_cutoffs=None
+    )
+    assert sum(t.static_correction for t in every.tasks) == 2
+    plain = plan(["through"], ["fe"], [750.0], tmp_path, cases_dir=REPO / "cases")
+    assert [t.static_correction for t in plain] == [False, False]  # plan: uncorrected alone
     with pytest.raises(InputError, match="route"):
         turnout.Study.comparison("left")
 

@@ -119,11 +119,16 @@ def _with_bodies(ds: xr.Dataset, crossing: int, route: str, rel_y_m: float) -> x
     return ds
 
 
-def summary(ds: xr.Dataset, label: str, path: Path, cutoff_hz: float | None = None) -> dict:
-    """Write ``ds`` to ``path`` and give the summary `run_task` would."""
+def summary(
+    ds: xr.Dataset, label: str, path: Path, cutoff_hz: float | None = None,
+    static_correction: bool = False, cost: float = 10.0,
+) -> dict:  # fmt: skip
+    """Write ``ds`` to ``path`` and give the summary `run_task` would (``cost`` its CPU s
+    per simulated s)."""
     ds.to_netcdf(path, engine="h5netcdf")
     return {
         "label": label, "route": ds.attrs["route"], "formulation": ds.attrs["formulation"],
-        "cutoff_hz": cutoff_hz, "output": str(path), "complete": True, "cpu_s": 12.5,
-        "cpu_s_per_simulated_s": 10.0, "track_dofs": "1234 FE dofs", "wall_s": 13.0,
+        "cutoff_hz": cutoff_hz, "static_correction": static_correction, "output": str(path),
+        "complete": True, "cpu_s": 12.5, "cpu_s_per_simulated_s": cost,
+        "track_dofs": "1234 FE dofs", "wall_s": 13.0,
     }  # fmt: skip

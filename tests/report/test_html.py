@@ -28,7 +28,7 @@ def test_report_of_the_turnout_runs(tmp_path):
     assert images == [
         "through_switch_forces.png", "through_switch_rail_displacement.png",
         "through_crossing_forces.png", "through_crossing_rail_displacement.png",
-        "through_cutoff_forces.png",
+        "through_cutoff_forces.png", "through_cutoff_convergence.png",
     ]  # fmt: skip
     for image in images:
         assert (report.parent / image).read_bytes()[:4] == b"\x89PNG"
@@ -43,7 +43,9 @@ def test_report_of_the_turnout_runs(tmp_path):
     # corunning P2, its switch peak and RMS of Q over both panels, cut-off P1 and P2
     assert text.count('<tr class="met">') == 6
     numbers = json.loads((report.parent / "agreement.json").read_text())
-    assert set(numbers) == {"through", "through cut-off study", "targets", "settings"}
+    assert set(numbers) == {
+        "through", "through cut-off study", "targets", "settings", "cut-off convergence",
+    }  # fmt: skip
     assert numbers["through"]["corunning"]["relative to fe"]["P1"] > 0.2
     study = numbers["through cut-off study"]["750 Hz"]
     assert study["relative to fe"]["P1"] == pytest.approx(0.0, abs=1e-3)
@@ -58,6 +60,101 @@ def test_report_of_the_turnout_runs(tmp_path):
     assert "switch rail relative to the stock rail" in text and "+0.71 mm" in text
     # Table 3: the dofs each run recorded (its file's attributes), not the summary's
     assert "<td>1234 FE dofs</td>" in text
+
+
+def test_the_cutoff_study_with_and_without_the_static_correction(tmp_path):
+    crossing = {"start_m": 36.0, "end_m": 50.0}
+    # P1 off fe: uncorrected +15 % (250 Hz), +7.7 % (500 Hz), +1.5 % (750 Hz), 0 (2 kHz);
+    # corrected +11.5 % (250 Hz), +2.3 % (500 Hz), 0 (2 kHz); P2 the same everywhere
+    spikes = {(250.0, False): 1.195, (500.0, False): 1.10, (750.0, False): 1.02,
+              (2000.0, False): 1.0, (250.0, True): 1.15, (500.0, True): 1.03,
+              (2000.0, True): 1.0}  # fmt: skip
+    summaries = [summary(synthetic_run("fe"), "through-fe", tmp_path / "fe.nc")]
+    for (cutoff, corrected), spike in spikes.items():
+        label = f"through-modal-cutoff-{cutoff:g}Hz" + ("-corrected" if corrected else "")
+        ds = synthetic_run("modal", spike=spike, **crossing)
+        summaries.append(summary(ds, label, tmp_path / f"{label}.nc", cutoff, corrected,
+                                 cost=30.0 + corrected))  # fmt: skip
+    report = write_report(summaries, tmp_path / "out")
+    text = report.read_text()
+    numbers = json.loads((report.parent / "agreement.json").read_text())
+    study = numbers["through cut-off study"]
+    # keyed on (cut-off, correction): the corrected runs do not overwrite the others
+    assert list(study) == [
+        "250 Hz", "500 Hz", "750 Hz", "2000 Hz", "250 Hz corrected", "500 Hz corrected",
+        "2000 Hz corrected",
+    ]  # fmt: skip
+    assert study["500 Hz"]["static_correction"] is False
+    assert study["500 Hz corrected"]["static_correction"] is True
+    assert study["500 Hz corrected"]["relative to fe"]["P1"] == pytest.approx(0.03 * 200 / 260,
+                                                                            abs=2e-3)  # fmt: skip
+    assert study["500 Hz"]["relative to fe"]["P1"] > 0.05
+    reached = numbers["cut-off convergence"]["through"]
+    assert reached["uncorrected"]["P1_hz"] == 750.0 and reached["corrected"]["P1_hz"] == 500.0
+    assert reached["uncorrected"]["P2_hz"] == 250.0  # the spike leaves P2 alone
+    assert reached["corrected"]["cutoffs_hz"] == [250.0, 500.0, 2000.0]
+    rows = dict(agreement_rows(numbers))
+    assert rows["through cut-off study, corrected"] == (
+        "within 5 % of fe: P1 from 500 Hz on, P2 from 250 Hz on"
+    )
+    # the 750–2000 Hz target of the uncorrected runs only (750 Hz corrected was not run)
+    subjects = {c["subject"] for c in numbers["targets"] if "cut-off" in c["subject"]}
+    assert subjects == {"modal cut-off"}
+    # the figure of P1 and P2 against the cut-off, and the table with the cost of each run
+    images = re.findall(r'<img src="([^"]+)"', text)
+    assert "through_cutoff_forces.png" in images
+    assert "through_cutoff_convergence.png" in images
+    assert (report.parent / "through_cutoff_convergence.png").read_bytes()[:4] == b"\x89PNG"
+    assert "<th>P1 corrected</th>" in text and "<th>CPU s / simulated s corrected</th>" in text
+    assert "<tr><td>750</td>" in text and "<td>31.0</td>" in text and "<td>30.0</td>" in text
+    assert "corrected: within 5 % of fe: P1 from 500 Hz on" in text
+
+
+def test_the_cutoff_study_without_fe_draws_no_convergence():
+    from turnout.report.cutoff import convergence_figure
+
+    study = {"750 Hz": {"cutoff_hz": 750.0, "crossing": {"P1_N": 1.0, "P2_N": 1.0}}}
+    assert convergence_figure("through", study, None) is None  # type: ignore[arg-type]
+
+
+def test_the_corunning_tuning_error_in_the_report(tmp_path):
+    import numpy as np
+
+    from turnout.report.section_tuning import SectionTuning
+    from turnout.track.corunning_section_tuning import SectionError
+
+    g = 5
+    x = np.linspace(0.0, 50.0, g)
+    point = np.full((g, 2, 4), 0.5)
+    point[:, :, 3] = np.nan  # a slot that holds no body
+    transfer = np.full((g, 2, 4, 4), 0.1)
+    coupling = np.full((g, 2, 4, 4), 0.5)
+
+    def error(band: tuple[float, float]) -> SectionError:
+        return SectionError(x, band, point, point, transfer, coupling, np.zeros((g, 2, 4)))
+
+    tunings = {"through": SectionTuning(error((20.0, 2000.0)), error((20.0, 1000.0)))}
+    ds = synthetic_run("corunning", start_m=27.0, end_m=27.3, per_body=False)
+    summaries = [summary(ds, "through-corunning", tmp_path / "corunning.nc")]
+    text = write_report(summaries, tmp_path / "out", section_tunings=tunings).read_text()
+    assert "through_corunning_tuning.png" in re.findall(r'<img src="([^"]+)"', text)
+    assert (tmp_path / "out" / "through_corunning_tuning.png").read_bytes()[:4] == b"\x89PNG"
+    lines = re.findall(r"<li>(through, [^<]*)</li>", text)
+    assert len(lines) == 4  # two bands, two directions
+    assert lines[0].startswith("through, 20–2000 Hz, ") and "0.50 dB mean" in lines[0]
+    assert lines[2].startswith("through, 20–1000 Hz, ")
+
+
+def test_a_tuning_that_cannot_be_had_is_warned_about_and_skipped(monkeypatch):
+    from turnout.report import section_tuning
+    from turnout.simulation.case import Case
+
+    def broken(case: Case) -> None:
+        raise OSError("cache unreadable")
+
+    monkeypatch.setattr(section_tuning, "section_table", broken)
+    with pytest.warns(RuntimeWarning, match="left out of the report: OSError: cache unreadable"):
+        assert section_tuning.section_tunings({"through": Case()}) == {}
 
 
 def test_the_effort_table_reads_each_formulations_dofs_from_its_file(tmp_path):

@@ -35,9 +35,17 @@ from turnout.track.registry import FORMULATIONS
 
 ROUTES = ("through", "diverging")
 CUTOFFS_HZ = (100.0, 250.0, 500.0, 750.0, 1000.0, 2000.0)
-CORRECTIONS = (False,)
-"""The cut-off study's variants: without (False) and/or with (True) the static correction of
-the truncated modes (``static_correction``); ``(False, True)`` runs each cut-off twice."""
+CORRECTIONS = (False, True)
+"""The cut-off study's variants of :meth:`Study.comparison` (``make run``): without (False)
+and/or with (True) the static correction of the truncated modes (``static_correction``)."""
+CORRECTED_CUTOFFS_HZ = (250.0, 500.0, 750.0, 2000.0)
+"""The cut-offs run with the static correction by default (of those asked for): 2 kHz, the
+production cut-off the issue's receptance target is set at; 500 and 750 Hz, where the
+uncorrected model reaches fe and Fig 15 finds the higher modes hardly matter (750–2000 Hz
+is also the pair of the 3 % target); 250 Hz, to show whether the correction brings fe's
+peaks within reach of a low cut-off. Not 100 Hz (the crossing impact near 1 kHz is not a
+quasi-static effect a static correction could restore) nor 1 kHz (between 750 Hz and 2 kHz,
+which change by < 3 %): four runs of the crossing panel instead of six (~7 CPU s each)."""
 CASES = Path("cases")
 CUTOFF_START_M = 40.0
 CUTOFF_DISTANCE_M = 10.0
@@ -90,11 +98,13 @@ def plan(
     *,
     quick: bool = False,
     cases_dir: str | Path = CASES,
-    corrections: Sequence[bool] = CORRECTIONS,
+    corrections: Sequence[bool] = (False,),
+    corrected_cutoffs_hz: Sequence[float] | None = None,
 ) -> list[Task]:
     """The runs of a comparison: every formulation on every route, and the modal cut-off
     study (``modal`` at each cut-off, without and/or with the static correction as
-    ``corrections`` says) on the through route: ``<route>-modal-cutoff-<f>Hz`` and
+    ``corrections`` says; with it only at those of ``corrected_cutoffs_hz`` where given) on
+    the through route: ``<route>-modal-cutoff-<f>Hz`` and
     ``<route>-modal-cutoff-<f>Hz-corrected``."""
     out = Path(out)
     for name in formulations:
@@ -125,6 +135,12 @@ def plan(
                                                  distance_m=CUTOFF_DISTANCE_M)  # fmt: skip
             for flag in flags:
                 for cutoff in cuts:
+                    if (
+                        flag
+                        and corrected_cutoffs_hz is not None
+                        and not any(abs(cutoff - float(c)) < 1e-9 for c in corrected_cutoffs_hz)
+                    ):
+                        continue
                     case = stretch.with_formulation("modal").with_options(
                         modal_cutoff_hz=cutoff, static_correction=flag
                     )
@@ -274,11 +290,14 @@ class Study:
         out: str | Path = "results",
         cases_dir: str | Path = CASES,
         corrections: Sequence[bool] = CORRECTIONS,
+        corrected_cutoffs: Sequence[float] | None = CORRECTED_CUTOFFS_HZ,
     ) -> Study:
         """The formulations side by side on ``route`` (``through``, ``diverging`` or
         ``both``: ``cases_dir/<route>-*.toml``), with the modal cut-off study at ``cutoffs``
         [Hz] on the through route, without and/or with the static correction of the
-        truncated modes (``corrections``: ``(False, True)`` for both; the corrected runs are
+        truncated modes (``corrections``: ``(False, True)``, the default, for both; the
+        corrected runs only at those of the cut-offs in ``corrected_cutoffs``, by default
+        :data:`CORRECTED_CUTOFFS_HZ`, None for all; they are
         ``<route>-modal-cutoff-<f>Hz-corrected``, summaries with ``static_correction``);
         ``quick``: a short plain-line version (seconds). Each run goes to
         ``out/<route>-<formulation>.nc``."""
@@ -289,7 +308,7 @@ class Study:
             formulations = [f.strip() for f in formulations.split(",") if f.strip()]
         tasks = plan(
             routes, formulations, cutoffs, out, quick=quick, cases_dir=cases_dir,
-            corrections=corrections,
+            corrections=corrections, corrected_cutoffs_hz=corrected_cutoffs,
         )  # fmt: skip
         return cls(tasks, out)
 
@@ -318,7 +337,8 @@ class Study:
                 summaries = _run_serial(self.tasks, report)
             else:
                 summaries = _run_dask(self.tasks, scheduler, workers, report)
-        return StudyResult(summaries, time.perf_counter() - started, self.out)
+        cases = {task.label: task.case for task in self.tasks}
+        return StudyResult(summaries, time.perf_counter() - started, self.out, cases=cases)
 
 
 class StudyResult:
@@ -337,11 +357,18 @@ class StudyResult:
     """
 
     def __init__(
-        self, summaries: Sequence[Mapping[str, Any]], wall_s: float, out: str | Path
+        self,
+        summaries: Sequence[Mapping[str, Any]],
+        wall_s: float,
+        out: str | Path,
+        *,
+        cases: Mapping[str, Case] | None = None,
     ) -> None:
         self.summaries = [dict(s) for s in summaries]
         self.wall_s = float(wall_s)
         self.out = Path(out)
+        self.cases = dict(cases or {})
+        """The runs' cases by label, where known (else read from their files)."""
 
     def __repr__(self) -> str:
         return f"<turnout.StudyResult of {len(self.summaries)} runs, {self.wall_s:.0f} s>"
@@ -360,10 +387,45 @@ class StudyResult:
 
     def report(self, out_dir: str | Path | None = None) -> Path:
         """Figures, ``agreement.json`` and ``report.html`` in ``out_dir`` (default: the
-        study's folder); returns the report's path."""
+        study's folder), with the co-running section's tuning error per route where a
+        co-running run is in the study (its tuned table from the cache; one that cannot be
+        had is warned about and left out); returns the report's path."""
         from turnout.report.html import write_report
+        from turnout.report.section_tuning import section_tunings
 
-        return write_report(self.summaries, Path(out_dir or self.out), wall_s=self.wall_s)
+        tunings = section_tunings(self._corunning_cases())
+        return write_report(
+            self.summaries, Path(out_dir or self.out), wall_s=self.wall_s,
+            section_tunings=tunings,
+        )  # fmt: skip
+
+    def _corunning_cases(self) -> dict[str, Case]:
+        """Route → case of the study's co-running run on it (the first), from the plan or
+        from the run's file; a case that cannot be read is warned about and left out."""
+        import warnings
+
+        from turnout.simulation.case import case_from_dict
+
+        out: dict[str, Case] = {}
+        for s in self.summaries:
+            if s["formulation"] != "corunning" or s.get("cutoff_hz") is not None:
+                continue
+            if s["route"] in out:
+                continue
+            case = self.cases.get(s["label"])
+            if case is None:
+                try:
+                    case = case_from_dict(Result.load(s["output"]).case, source=s["output"])
+                except Exception as error:
+                    warnings.warn(
+                        f"the case of {s['label']} could not be read ({error}): its co-running "
+                        "tuning error is left out of the report",
+                        RuntimeWarning,
+                        stacklevel=3,
+                    )
+                    continue
+            out[s["route"]] = case
+        return out
 
     def agreement(self, out_dir: str | Path | None = None) -> dict[str, Any]:
         """The numbers of the report (``agreement.json``; :mod:`turnout.report.agreement`),

@@ -3,14 +3,18 @@
 All forces in N, positions in m of model x (0 at the switch toe), relative differences as
 fractions (0.05 = 5 %). The numbers are plain dicts and lists (they go to ``agreement.json``):
 
-``numbers[route][formulation]`` (and ``numbers[f"{route} cut-off study"][f"{cutoff:g} Hz"]``)
-holds per panel the peak Q and RMS difference to fe of both leading wheels, the ``crossing``
+``numbers[route][formulation]`` (and ``numbers[f"{route} cut-off study"][f"{cutoff:g} Hz"]``,
+``[f"{cutoff:g} Hz corrected"]`` for the runs with the static correction of the truncated
+modes, each with its ``cutoff_hz`` and ``static_correction``) holds per panel the peak Q
+and RMS difference to fe of both leading wheels, the ``crossing``
 peaks P1 and P2 (:mod:`turnout.report.peaks`), the ``switch transition`` peak, the
 ``relative to fe`` difference of each peak and the ``switch-stock displacement`` (the switch
 rail's displacement relative to the stock rail under the wheel that meets both:
 :func:`~turnout.results.body_displacement.switch_stock_displacement`, None where the run did
 not record it); ``numbers["targets"]`` the checks of the targets with pass/fail (P1, P2, the
 switch peak and the RMS difference of Q over each panel, per formulation and route);
+``numbers["cut-off convergence"][route][variant]`` (variant ``uncorrected`` / ``corrected``)
+the lowest cut-off [Hz] from which on P1 and P2 stay within 5 % of fe's (:func:`convergence`);
 ``numbers["settings"]`` what the peaks were taken with.
 """
 
@@ -43,6 +47,27 @@ CUTOFF_PAIR_HZ = (750.0, 2000.0)
 CUTOFF_TOLERANCE = 0.03
 """… namely by less than this fraction (of the value at the higher cut-off)."""
 PEAKS = {"P1": "P1_N", "P2": "P2_N"}
+CONVERGENCE_TOLERANCE = 0.05
+"""The cut-off study: a variant reaches fe where P1 (P2) is within this fraction of fe's."""
+NOT_ENTRIES = ("targets", "settings", "cut-off convergence")
+"""The groups of the numbers that are not runs (label → entry)."""
+CutoffKey = tuple[float, bool]
+"""A run of the cut-off study: (cut-off [Hz], with the static correction)."""
+VARIANTS = {False: "uncorrected", True: "corrected"}
+
+
+def cutoff_key(key: float | tuple[float, bool]) -> CutoffKey:
+    """(cut-off [Hz], static correction) of a cut-off study's key: a plain cut-off is
+    uncorrected."""
+    if isinstance(key, tuple):
+        return float(key[0]), bool(key[1])
+    return float(key), False
+
+
+def cutoff_label(key: float | tuple[float, bool]) -> str:
+    """The run's label in the numbers: ``750 Hz`` or ``750 Hz corrected``."""
+    cutoff, corrected = cutoff_key(key)
+    return f"{cutoff:g} Hz" + (" corrected" if corrected else "")
 
 
 def _leg(ds: xr.Dataset, wheel: str, span: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
@@ -227,50 +252,94 @@ def route_targets(
 
 def cutoff_targets(route: str, entries: Mapping[str, Mapping[str, Any]]) -> list[dict[str, Any]]:
     """The target checks of the cut-off study: Q at the crossing (P1 and P2) changes by less
-    than 3 % from 750 Hz to 2000 Hz (relative to 2000 Hz); none unless both were run;
-    ``subject`` "modal cut-off"."""
-    by_cutoff = {float(e["cutoff_hz"]): e for e in entries.values() if "cutoff_hz" in e}
-    low, high = CUTOFF_PAIR_HZ
-    if low not in by_cutoff or high not in by_cutoff:
-        return []
+    than 3 % from 750 Hz to 2000 Hz (relative to 2000 Hz), per variant (without and with the
+    static correction); none for a variant unless both were run; ``subject`` "modal cut-off"
+    (or "modal cut-off, corrected")."""
     checks = []
-    for peak, key in PEAKS.items():
-        target = (
-            f"{peak} at the crossing changes < {CUTOFF_TOLERANCE:.0%} from {low:g} to {high:g} Hz"
-        )
-        value = relative(by_cutoff[low]["crossing"][key], by_cutoff[high]["crossing"][key])
-        where = {"route": route, "subject": "modal cut-off", "peak": peak}
-        checks.append(
-            _check(where, target, value, CUTOFF_TOLERANCE, strict=True, missing="no peak")
-        )
+    for corrected in (False, True):
+        by_cutoff = {
+            float(e["cutoff_hz"]): e
+            for e in entries.values()
+            if "cutoff_hz" in e and bool(e.get("static_correction", False)) == corrected
+        }
+        low, high = CUTOFF_PAIR_HZ
+        if low not in by_cutoff or high not in by_cutoff:
+            continue
+        subject = "modal cut-off" + (", corrected" if corrected else "")
+        for peak, key in PEAKS.items():
+            target = (
+                f"{peak} at the crossing changes < {CUTOFF_TOLERANCE:.0%} from {low:g} to "
+                f"{high:g} Hz" + (" (static correction)" if corrected else "")
+            )
+            value = relative(by_cutoff[low]["crossing"][key], by_cutoff[high]["crossing"][key])
+            where = {"route": route, "subject": subject, "peak": peak}
+            checks.append(
+                _check(where, target, value, CUTOFF_TOLERANCE, strict=True, missing="no peak")
+            )
     return checks
+
+
+def convergence(
+    entries: Mapping[str, Mapping[str, Any]], tolerance: float = CONVERGENCE_TOLERANCE
+) -> dict[str, dict[str, Any]]:
+    """Per variant of the cut-off study (``uncorrected``, ``corrected``; those run): the
+    cut-offs run and, for P1 and P2 (``P1_hz``, ``P2_hz``), the lowest cut-off [Hz] from
+    which on the peak stays within ``tolerance`` of fe's at every higher cut-off run (None
+    where the highest does not, or there is no fe run)."""
+    out: dict[str, dict[str, Any]] = {}
+    for corrected, variant in VARIANTS.items():
+        runs = sorted(
+            (float(e["cutoff_hz"]), e)
+            for e in entries.values()
+            if "cutoff_hz" in e and bool(e.get("static_correction", False)) == corrected
+        )
+        if not runs:
+            continue
+        found: dict[str, Any] = {"cutoffs_hz": [c for c, _ in runs], "tolerance": tolerance}
+        for peak in PEAKS:
+            reached = None
+            for cutoff, entry in reversed(runs):
+                value = entry.get("relative to fe", {}).get(peak)
+                if value is None or abs(value) > tolerance:
+                    break
+                reached = cutoff
+            found[f"{peak}_hz"] = reached
+        out[variant] = found
+    return out
 
 
 def comparison_numbers(
     routes: Mapping[str, Mapping[str, xr.Dataset]],
-    cutoffs: Mapping[str, Mapping[float, xr.Dataset]],
+    cutoffs: Mapping[str, Mapping[Any, xr.Dataset]],
     panels: Mapping[str, tuple[float, float]],
     *,
     nose_tip_x_m: float = NOSE_TIP_X_M,
 ) -> dict[str, Any]:
     """All numbers of a comparison (see the module) from the runs per route (formulation →
-    dataset) and the cut-off study per route (cut-off [Hz] → dataset)."""
+    dataset) and the cut-off study per route ((cut-off [Hz], static correction) → dataset; a
+    plain cut-off [Hz] as key is a run without the correction)."""
     numbers: dict[str, Any] = {}
     checks: list[dict[str, Any]] = []
+    converged: dict[str, Any] = {}
     for route, runs in routes.items():
         numbers[route] = route_agreement(runs, route, panels, nose_tip_x_m=nose_tip_x_m)
         checks += route_targets(route, numbers[route], list(panels))
     for route, by_cutoff in cutoffs.items():
         if not by_cutoff:
             continue
-        labelled = {f"{c:g} Hz": ds for c, ds in by_cutoff.items()}
+        keys = sorted({cutoff_key(k): k for k in by_cutoff}.items(), key=lambda kv: kv[0][::-1])
+        labelled = {cutoff_label(key): by_cutoff[given] for key, given in keys}
         fe = routes.get(route, {}).get("fe")
         study = route_agreement(labelled, route, panels, reference=fe, nose_tip_x_m=nose_tip_x_m)
-        for cutoff, label in zip(by_cutoff, labelled, strict=True):
-            study[label] = {"cutoff_hz": float(cutoff), **study[label]}
+        for (cutoff, corrected), _ in keys:
+            label = cutoff_label((cutoff, corrected))
+            study[label] = {"cutoff_hz": cutoff, "static_correction": corrected, **study[label]}
         numbers[f"{route} cut-off study"] = study
         checks += cutoff_targets(route, study)
+        converged[route] = convergence(study)
     numbers["targets"] = checks
+    if converged:
+        numbers["cut-off convergence"] = converged
     numbers["settings"] = {
         "nose_tip_x_m": nose_tip_x_m,
         "crossing_window_m": [nose_tip_x_m + d for d in CROSSING_WINDOW_M],
@@ -297,7 +366,7 @@ def agreement_rows(numbers: Mapping[str, Any]) -> list[tuple[str, str]]:
     P1, P2 and the switch peak with their difference to fe, then every target check."""
     rows = []
     for group, entries in numbers.items():
-        if group in ("targets", "settings"):
+        if group in NOT_ENTRIES:
             continue
         for label, entry in entries.items():
             rel = entry.get("relative to fe", {})
@@ -319,4 +388,16 @@ def agreement_rows(numbers: Mapping[str, Any]) -> list[tuple[str, str]]:
     for check in numbers.get("targets", []):
         value = "" if check["value"] is None else f" ({percent(check['value'])})"
         rows.append((f"{check['route']}: {check['target']}", f"{check['note']}{value}"))
+    for route, variants in numbers.get("cut-off convergence", {}).items():
+        for variant, found in variants.items():
+            rows.append((f"{route} cut-off study, {variant}", convergence_text(found)))
     return rows
+
+
+def convergence_text(found: Mapping[str, Any]) -> str:
+    """Where a variant of the cut-off study reaches fe (:func:`convergence`), in words."""
+    parts = []
+    for peak in PEAKS:
+        cutoff = found[f"{peak}_hz"]
+        parts.append(f"{peak} from {cutoff:g} Hz on" if cutoff is not None else f"{peak} never")
+    return f"within {100 * found['tolerance']:.0f} % of fe: " + ", ".join(parts)

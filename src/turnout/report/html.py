@@ -20,9 +20,17 @@ from turnout.plots._common import save_png
 from turnout.plots.body_displacement import plot_displacement_per_body
 from turnout.plots.body_forces import plot_forces_per_body
 from turnout.plots.forces import plot_wheel_force
-from turnout.report.agreement import CROSSING_WHEEL, comparison_numbers
+from turnout.report.agreement import (
+    CROSSING_WHEEL,
+    NOT_ENTRIES,
+    CutoffKey,
+    comparison_numbers,
+    convergence_text,
+)
+from turnout.report.cutoff import convergence_figure, cutoff_costs, cutoff_table
 from turnout.report.effort import EFFORT_HEADER, effort_rows, machine, total_wall_s
 from turnout.report.peaks import CROSSING_PANEL_M, NOSE_TIP_X_M, SWITCH_PANEL_M
+from turnout.report.section_tuning import SectionTuning, tuning_figure, tuning_html
 from turnout.report.tables import (
     html_table,
     peaks_table,
@@ -41,18 +49,20 @@ Figure = tuple[str, str]
 
 def group_runs(
     summaries: Sequence[Mapping[str, Any]], data: Mapping[str, xr.Dataset]
-) -> tuple[dict[str, dict[str, xr.Dataset]], dict[str, dict[float, xr.Dataset]]]:
+) -> tuple[dict[str, dict[str, xr.Dataset]], dict[str, dict[CutoffKey, xr.Dataset]]]:
     """The runs (``data``: label → dataset) per route: formulation → dataset, and the modal
-    cut-off study: cut-off [Hz] → dataset (routes in the order of ``summaries``)."""
+    cut-off study: (cut-off [Hz], static correction) → dataset (a summary without
+    ``static_correction`` is a run without it; routes in the order of ``summaries``)."""
     routes: dict[str, dict[str, xr.Dataset]] = {}
-    cutoffs: dict[str, dict[float, xr.Dataset]] = {}
+    cutoffs: dict[str, dict[CutoffKey, xr.Dataset]] = {}
     for s in summaries:
         routes.setdefault(s["route"], {})
         cutoffs.setdefault(s["route"], {})
         if s["cutoff_hz"] is None:
             routes[s["route"]][s["formulation"]] = data[s["label"]]
         else:
-            cutoffs[s["route"]][float(s["cutoff_hz"])] = data[s["label"]]
+            key = (float(s["cutoff_hz"]), bool(s.get("static_correction", False)))
+            cutoffs[s["route"]][key] = data[s["label"]]
     return routes, cutoffs
 
 
@@ -105,11 +115,17 @@ def route_figures(route: str, runs: Mapping[str, xr.Dataset], out: Path) -> list
 
 
 def cutoff_figure(
-    route: str, by_cutoff: Mapping[float, xr.Dataset], fe: xr.Dataset | None, out: Path
+    route: str, by_cutoff: Mapping[CutoffKey, xr.Dataset], fe: xr.Dataset | None, out: Path
 ) -> Figure:
-    """Q of the wheel crossing the nose in the crossing panel for each modal cut-off, with fe
-    in thin black where it was run (Fig 15)."""
-    runs = {f"modal, {c:g} Hz": ds for c, ds in sorted(by_cutoff.items())}
+    """Q of the wheel crossing the nose in the crossing panel for each modal cut-off (the runs
+    without the static correction; those with it where only they were run), with fe in thin
+    black where it was run (Fig 15)."""
+    corrected = all(flag for _, flag in by_cutoff)
+    runs = {
+        f"modal, {c:g} Hz" + (" corrected" if flag else ""): ds
+        for (c, flag), ds in sorted(by_cutoff.items())
+        if flag == corrected
+    }
     wheel = CROSSING_WHEEL.get(route, "axle1_right")
     limits = panel_limits(runs, PANELS["crossing panel"])
     figure = plot_wheel_force(
@@ -129,24 +145,58 @@ def write_report(
     *,
     wall_s: float | None = None,
     nose_tip_x_m: float = NOSE_TIP_X_M,
+    section_tunings: Mapping[str, SectionTuning] | None = None,
 ) -> Path:
     """Figures, ``agreement.json`` and ``report.html`` in ``out`` from the runs' summaries
     (:meth:`turnout.api.study.Study.run`); ``wall_s`` the comparison's wall time [s] where
-    known; ``nose_tip_x_m`` [m] where the crossing peaks are looked for."""
+    known; ``nose_tip_x_m`` [m] where the crossing peaks are looked for;
+    ``section_tunings`` the co-running section's tuning error per route, drawn and
+    summarised where given (:mod:`turnout.report.section_tuning`)."""
     out.mkdir(parents=True, exist_ok=True)
     data = {s["label"]: read_dataset(s["output"]) for s in summaries}
     routes, cutoffs = group_runs(summaries, data)
+    numbers = comparison_numbers(routes, cutoffs, PANELS, nose_tip_x_m=nose_tip_x_m)
     figures: list[Figure] = []
+    extra: list[str] = []
     for route, runs in routes.items():
         if runs:
             figures += route_figures(route, runs, out)
         if cutoffs[route]:
             figures.append(cutoff_figure(route, cutoffs[route], runs.get("fe"), out))
-    numbers = comparison_numbers(routes, cutoffs, PANELS, nose_tip_x_m=nose_tip_x_m)
+            study = numbers[f"{route} cut-off study"]
+            drawn = convergence_figure(route, study, out)
+            if drawn is not None:
+                figures.append(drawn)
+            extra.append(_cutoff_html(route, study, numbers, cutoff_costs(summaries, route)))
+    for route, tuning in (section_tunings or {}).items():
+        figures.append(tuning_figure(route, tuning, out))
+    extra.append(tuning_html(section_tunings or {}))
     write_text(json.dumps(numbers, indent=2) + "\n", out / "agreement.json")
     attrs = {label: ds.attrs for label, ds in data.items()}
-    write_text(page(summaries, figures, numbers, wall_s, attrs), out / "report.html")
+    page_text = page(summaries, figures, numbers, wall_s, attrs, extra="\n".join(extra))
+    write_text(page_text, out / "report.html")
     return out / "report.html"
+
+
+def _cutoff_html(
+    route: str,
+    study: Mapping[str, Any],
+    numbers: Mapping[str, Any],
+    cost: Mapping[CutoffKey, float | None],
+) -> str:
+    """The cut-off study's table (P1, P2 and cost per cut-off, without and with the static
+    correction) and where each variant reaches fe."""
+    found = numbers.get("cut-off convergence", {}).get(route, {})
+    reached = "".join(
+        f"<li>{html.escape(f'{variant}: {convergence_text(v)}')}</li>"
+        for variant, v in found.items()
+    )
+    return (
+        f"<h3>{html.escape(route)} route: modal cut-off study, without and with the static "
+        "correction</h3>\n<p>P1 and P2 of the wheel crossing the nose and the cost of each "
+        "run; the lowest cut-off from which on each peak stays within 5 % of fe's:</p>\n"
+        f"<ul>{reached}</ul>\n{cutoff_table(study, cost)}"
+    )
 
 
 STYLE = """body{font-family:sans-serif;max-width:72em;margin:auto;padding:0 1em}
@@ -189,7 +239,7 @@ def _agreement_html(numbers: Mapping[str, Any]) -> str:
     ]
     panels = list(settings["panels_m"])
     for group, entries in numbers.items():
-        if group in ("targets", "settings") or not entries:
+        if group in NOT_ENTRIES or not entries:
             continue
         parts += [f"<h3>{html.escape(group)}: peaks of Q</h3>", peaks_table(entries)]
         parts += [f"<h3>{html.escape(group)}: per panel</h3>", rms_table(entries, panels)]
@@ -207,9 +257,11 @@ def page(
     numbers: Mapping[str, Any],
     wall_s: float | None = None,
     attrs: Mapping[str, Mapping[str, Any]] | None = None,
+    *,
+    extra: str = "",
 ) -> str:
     """The report's HTML: effort (the dofs from the runs' result ``attrs`` by label where
-    given), agreement, figures (by relative path), no scripts."""
+    given), agreement (and ``extra`` HTML after it), figures (by relative path), no scripts."""
     images = "\n".join(
         f'<figure><img src="{html.escape(path)}" alt="{html.escape(caption)}">'
         f"<figcaption>{html.escape(caption)}</figcaption></figure>"
@@ -227,6 +279,7 @@ Machine that wrote this report: {html.escape(machine())}.</p>
 {_wall_text(summaries, wall_s)}
 <h2>Agreement</h2>
 {_agreement_html(numbers)}
+{extra}
 <p>All numbers are also in agreement.json.</p>
 <h2>Figures</h2>
 {images}

@@ -551,10 +551,19 @@ class SectionTable:
                 out[i, d] = np.moveaxis(block, 0, -1)
         return out
 
-    def error(self) -> SectionError:
-        """The tuning error at every position (:class:`SectionError`)."""
+    def error(self, band_hz: tuple[float, float] | None = None) -> SectionError:
+        """The tuning error at every position (:class:`SectionError`), over the table's
+        frequencies within ``band_hz`` [Hz] (default: all of them)."""
         H = self.receptance()
         fe = self.fe_receptance
+        f = self.frequency_hz
+        if band_hz is not None:
+            keep = (f >= band_hz[0] * (1 - 1e-9)) & (f <= band_hz[1] * (1 + 1e-9))
+            if not keep.any():
+                raise InputError(
+                    "band_hz", band_hz, f"a band holding some of {f[0]:g}–{f[-1]:g} Hz"
+                )
+            H, fe, f = H[..., keep], fe[..., keep], f[keep]
         present = self.slots.body >= 0  # (g, 4)
         diag = np.arange(N_SLOTS)
         ratio = H[:, :, diag, diag] / np.where(fe[:, :, diag, diag] == 0, 1.0, fe[:, :, diag, diag])
@@ -578,7 +587,6 @@ class SectionTable:
                 fe_g = np.diag(self.fe_static[i, d])
                 static[i, d] = np.where(fe_g > 0, g / np.where(fe_g > 0, fe_g, 1.0) - 1.0, np.nan)
         static = np.where(mask, static, np.nan)
-        f = self.frequency_hz
         return SectionError(
             self.slots.x, (float(f[0]), float(f[-1])), point_db, phase, transfer, coupling, static
         )
