@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 import turnout
-from turnout.track.corunning_wheelset import WheelsetCoRunning
 from turnout.errors import InputError
 from turnout.simulation.case import Case, case_from_dict
+from turnout.track.corunning_wheelset import WheelsetCoRunning
 from turnout.track.options import (
     OPTION_TYPES,
     CoRunningOptions,

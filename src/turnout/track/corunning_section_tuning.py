@@ -16,8 +16,12 @@ rails' response above it free — two fits of equal error to 1 kHz gave P1 +8 % 
   that rail's static point compliance the FE value: 1/k_pad = G_FE − (foundation compliance at
   the rail's lateral position);
 - residuals over the band: ln(H/H_FE) of every point term (log amplitude in nepers and phase
-  in radians alike) and (H − H_FE)/√(|H_FE,ss| |H_FE,tt|) of every transfer term, plus a weak
-  pull ``smoothing`` × (θ − θ_neighbour) towards the previous position's solution;
+  in radians alike) and (H − H_FE)/√(|H_FE,ss| |H_FE,tt|) of every transfer term, the static
+  compliance included as the band's first point, weighted as :data:`STATIC_WEIGHT`
+  frequencies (its point terms are exact by construction; its transfer terms say how much of
+  a rail's static deflection its neighbour shares: without them the stock–switch static
+  transfer came out 0.14 of the point compliance against the FE model's 0.68), plus a pull
+  ``smoothing`` × (θ − θ_neighbour) towards the previous position's solution;
   ``scipy.optimize.least_squares`` (trust-region reflective) with the analytic Jacobian
   (∂H = −Xᵀ ∂A X, X the section's response to unit rail loads);
 - the first position is fitted from several starting points, the next ones warm-started from
@@ -68,7 +72,9 @@ _MAX_LOGIT = 12.0
 _FOUNDATION_SHARE = 0.98  # most of a rail's static compliance the foundation may take
 _PAD_FLOOR = 0.02  # least share of a rail's static compliance left to its pad
 _RESTART_RATIO = 2.0
-TUNING_VERSION = 6
+TUNING_VERSION = 8
+STATIC_WEIGHT = 30.0
+"""The static compliance's weight in the fit, in frequencies of the band."""
 RAIL_PULL = 0.2
 """The smoothing's weight on the rails' own parameters, relative to the shared ones'."""
 """Part of every cached table's key: raised when the fit itself changes."""
@@ -202,10 +208,16 @@ class _Fit:
         self.base = base.copy()
         self.present = np.flatnonzero(present)
         self.G = np.diag(static).copy()  # static point compliance of each slot
-        self.omega = omega
-        self.h_fe = h_fe  # (4, 4, f)
+        # the static compliance as the band's first point (ω = 0), weighted as STATIC_WEIGHT
+        # frequencies: its point terms are exact by construction, its transfer terms (how
+        # much of a rail's static deflection its neighbour shares) are fitted there too
+        self.omega = np.r_[0.0, omega]
+        h_fe = np.concatenate([np.asarray(static, dtype=complex)[..., None], h_fe], axis=-1)
+        self.h_fe = h_fe  # (4, 4, f + 1)
+        self.weight_f = np.r_[np.sqrt(STATIC_WEIGHT), np.ones(omega.size)]
         p = self.present
         self.ln_h = np.log(h_fe[p, p])  # (P, f)
+        self.point_scale = self.weight_f
         pairs = [(a, b) for i, a in enumerate(p) for b in p[i + 1 :]]
         self.pairs = pairs
         self.pair_a = np.array([a for a, _ in pairs], dtype=np.int64)
@@ -213,7 +225,7 @@ class _Fit:
         self.h_pairs = h_fe[self.pair_a, self.pair_b]  # (pairs, f)
         self.norm_pairs = np.sqrt(
             np.abs(h_fe[self.pair_a, self.pair_a]) * np.abs(h_fe[self.pair_b, self.pair_b])
-        )
+        ) / self.weight_f
         slots = [int(s) for s in p]
         self.log_index: list[int]
         if direction == 0:
@@ -376,7 +388,7 @@ class _Fit:
         self, H: ComplexArray, theta: FloatArray, prior: FloatArray | None, weight: float
     ) -> FloatArray:
         p = self.present
-        point = np.log(H[:, p, p]).T - self.ln_h  # (P, f)
+        point = (np.log(H[:, p, p]).T - self.ln_h) * self.point_scale  # (P, f)
         parts = [point.real.ravel(), point.imag.ravel()]
         if self.pairs:
             a, b = self.pair_a, self.pair_b
@@ -405,7 +417,7 @@ class _Fit:
         dH = self._dH(X)  # (n_params, f, 4, 4)
         total = (dp.T @ dH.reshape(dH.shape[0], -1)).reshape(self.n, *dH.shape[1:])
         p = self.present
-        point = (total[:, :, p, p] / H[None, :, p, p]).transpose(0, 2, 1)  # (n_θ, P, f)
+        point = (total[:, :, p, p] / H[None, :, p, p]).transpose(0, 2, 1) * self.point_scale
         parts = [point.real.reshape(self.n, -1), point.imag.reshape(self.n, -1)]
         if self.pairs:
             r = total[:, :, self.pair_a, self.pair_b].transpose(0, 2, 1) / self.norm_pairs
@@ -530,6 +542,21 @@ class SectionTable:
     fe_receptance: ComplexArray
     model_name: str = ""
     options: dict[str, float] = field(default_factory=dict)
+
+    def carried(self) -> NDArray[np.int64]:
+        """(g, 4) the body each slot carries at each position (index into ``slots.names``):
+        its own where it holds one, else that of the nearest position where it does (the
+        parameters it was given, :func:`_hold`); −1 for a slot that never holds one."""
+        body = self.slots.body
+        out = body.copy()
+        for s in range(N_SLOTS):
+            where = np.flatnonzero(body[:, s] >= 0)
+            if where.size == 0:
+                continue
+            for i in np.flatnonzero(body[:, s] < 0):
+                before = where[where < i]
+                out[i, s] = body[before[-1] if before.size else where[where > i][0], s]
+        return out
 
     def row_at(self, x: float) -> FloatArray:
         """The parameter row at section abscissa ``x`` [m], linear between positions."""
