@@ -133,8 +133,10 @@ def test_corunning_is_tuned_where_told_else_along_the_rails_given():
     assert FEOptions().along(["left_rail"]) == FEOptions()
     slots = object()  # the section takes the route's slots, and nothing else from along()
     section = CoRunningOptions().along(["left_rail"], {"left_rail": [1.0]}, slots)
-    assert section.slots is slots and section.rails is None and section.to_dict() == (
-        CoRunningOptions().to_dict()
+    assert (
+        section.slots is slots
+        and section.rails is None
+        and section.to_dict() == (CoRunningOptions().to_dict())
     )
 
 

@@ -223,9 +223,10 @@ class _Fit:
         self.pair_a = np.array([a for a, _ in pairs], dtype=np.int64)
         self.pair_b = np.array([b for _, b in pairs], dtype=np.int64)
         self.h_pairs = h_fe[self.pair_a, self.pair_b]  # (pairs, f)
-        self.norm_pairs = np.sqrt(
-            np.abs(h_fe[self.pair_a, self.pair_a]) * np.abs(h_fe[self.pair_b, self.pair_b])
-        ) / self.weight_f
+        self.norm_pairs = (
+            np.sqrt(np.abs(h_fe[self.pair_a, self.pair_a]) * np.abs(h_fe[self.pair_b, self.pair_b]))
+            / self.weight_f
+        )
         slots = [int(s) for s in p]
         self.log_index: list[int]
         if direction == 0:
