@@ -215,3 +215,29 @@ def test_tuning_fits_the_point_and_transfer_terms(plain) -> None:
     assert np.nanmax(error.transfer_rms[:, 1]) < 0.10
     assert np.nanmax(error.transfer_rms[:, 0]) < 0.40
     assert np.all(table.rows[:, cs.SLOT_ON + np.array([1, 3])] == 0)  # never filled: off
+
+
+def test_the_papers_zone_variant_is_constant_per_zone_and_keeps_the_static_stiffness() -> None:
+    """``zones``: one parameter set per zone (UoB in Simpack), each fitted to its zone's mean
+    FE matrix with the zone's mean static compliance held: constant within a zone, different
+    across the break, and the static point compliance of the zone's mean within 1e-9."""
+    model = build_plain_line(PlainLineDesign(length=24.0))
+    x = np.round(np.arange(10.5, 13.2, 0.3), 6)
+    body = np.tile([0, -1, 1, -1], (x.size, 1))
+    lateral = np.tile([-A, -A, A, A], (x.size, 1)).astype(float)
+    slots = SectionSlots(
+        x, np.column_stack([x, x]), body, lateral, ("left_rail", "right_rail"), A, "through",
+        zones=(11.85,),
+    )  # fmt: skip
+    table = tune_section(model, slots, n_frequencies=20, zones=True)
+    first, second = x < 11.85, x >= 11.85
+    for zone in (first, second):
+        np.testing.assert_array_equal(
+            table.rows[zone], np.broadcast_to(table.rows[zone][0], table.rows[zone].shape)
+        )
+        G = static_compliance(table.rows[zone][0])
+        mean = table.fe_static[zone].mean(axis=0)
+        np.testing.assert_allclose(G[4, 4], mean[1, 0, 0], rtol=1e-9)
+        np.testing.assert_allclose(G[0, 0], mean[0, 0, 0], rtol=1e-9)
+    assert not np.array_equal(table.rows[first][0], table.rows[second][0])
+    assert table.options["zones"] == 1.0
