@@ -412,7 +412,7 @@ class RouteRails:
         """Positions of the left wheel [m] where a co-running section is tuned while the
         wheelsets run over ``reach`` (arc length s along the route [m]): where either wheel
         stands above a support of a body on its side or midway between two (the extremes of
-        the stiffness variation between sleepers), merged within 1 mm."""
+        the stiffness variation between sleepers), or at a body's end, merged within 1 mm."""
         ends = np.asarray(reach, dtype=float)
         found = []
         for side in (0, 1):
@@ -420,8 +420,9 @@ class RouteRails:
             for i in {int(i) for i in self.table(side).index.ravel() if i >= 0}:
                 body = model.rail(self.names[i])
                 x = model.coords[body.nodes, 0]
+                tips = x[[np.argmin(x), np.argmax(x)]]  # a wheel may stand beyond a support
                 x = np.unique(x[np.isin(body.nodes, model.bushings.nodes)])
-                x = np.concatenate([x, 0.5 * (x[:-1] + x[1:])])
+                x = np.concatenate([x, 0.5 * (x[:-1] + x[1:]), tips])
                 x = x[(x >= lo - 0.6) & (x <= hi + 0.6)]
                 found.append(self.wheel_x(0, self.path_s(side, x)))
         x = np.unique(np.round(np.concatenate(found), 3))
