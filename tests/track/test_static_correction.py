@@ -122,7 +122,7 @@ def test_the_tuned_law_follows_fe_better_than_the_papers(line, reference):
 
 
 def test_options_name_the_bad_value():
-    assert ModalOptions().kwargs()["damping"] == "tuned"
+    assert ModalOptions().kwargs()["damping"] == "paper"  # the better P1 (options.py)
     assert ModalOptions(damping_law="paper").kwargs()["static_correction"] is False
     assert ModalComplexOptions(static_correction=True).kwargs()["static_correction"] is True
     table = ModalOptions(damping_law="table", damping_ratio=(1.0, 0.02))

@@ -72,9 +72,13 @@ _MAX_LOGIT = 12.0
 _FOUNDATION_SHARE = 0.98  # most of a rail's static compliance the foundation may take
 _PAD_FLOOR = 0.02  # least share of a rail's static compliance left to its pad
 _RESTART_RATIO = 2.0
-TUNING_VERSION = 8
+TUNING_VERSION = 9
 STATIC_WEIGHT = 30.0
 """The static compliance's weight in the fit, in frequencies of the band."""
+HIGH_BAND_HZ, HIGH_BAND_WEIGHT = 700.0, 4.0
+"""The band above this frequency [Hz] weighs this much more in the fit: the crossing impact
+P1 is set by the rails' response there (weights 1, 2 and 4 gave P1 +11 %, +16 % and −4 % of
+fe on the through route, +14 %, +6 % and −9 % on the diverging one)."""
 RAIL_PULL = 0.2
 """The smoothing's weight on the rails' own parameters, relative to the shared ones'."""
 """Part of every cached table's key: raised when the fit itself changes."""
@@ -214,7 +218,8 @@ class _Fit:
         self.omega = np.r_[0.0, omega]
         h_fe = np.concatenate([np.asarray(static, dtype=complex)[..., None], h_fe], axis=-1)
         self.h_fe = h_fe  # (4, 4, f + 1)
-        self.weight_f = np.r_[np.sqrt(STATIC_WEIGHT), np.ones(omega.size)]
+        high = np.where(omega > 2.0 * np.pi * HIGH_BAND_HZ, np.sqrt(HIGH_BAND_WEIGHT), 1.0)
+        self.weight_f = np.r_[np.sqrt(STATIC_WEIGHT), high]
         p = self.present
         self.ln_h = np.log(h_fe[p, p])  # (P, f)
         self.point_scale = self.weight_f

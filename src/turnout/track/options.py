@@ -221,10 +221,13 @@ class ModalOptions(FormulationOptions):
 
     modal_cutoff_hz: float = 2000.0
     """The modes kept: every undamped mode below this frequency [Hz]."""
-    damping_law: str = "tuned"
-    """The modal damping law ζ(f): ``tuned`` (fitted to this FE model's receptance at its
-    reference nodes over 20 Hz–2 kHz, as Chalmers tuned theirs; cached), ``paper`` (the
-    paper's Figure 4: ζ = 1 to 50 Hz, 0.0125 at 2 kHz) or ``table`` (the table below)."""
+    damping_law: str = "paper"
+    """The modal damping law ζ(f): ``paper`` (the paper's Figure 4: ζ = 1 to 50 Hz, 0.0125 at
+    2 kHz), ``tuned`` (fitted to this FE model's receptance at its reference nodes over
+    20 Hz–2 kHz, as Chalmers tuned theirs; cached) or ``table`` (the table below). The paper's
+    is the default because it gives the better crossing impact on both routes: with the tuned
+    law `make run` measured P1 +9.4 % (through) and +13.2 % (diverging) of fe, with the paper's
+    +1.0 % and +7.3 %, though the tuned law is closer to the FE receptance."""
     damping_frequency_hz: tuple[float, ...] | None = None
     """``table``: the law's frequencies [Hz], increasing (missing: the paper's) …"""
     damping_ratio: tuple[float, ...] | None = None
