@@ -203,17 +203,18 @@ def test_tuning_holds_the_fe_static_compliance_exactly_and_the_fe_matrix_is_righ
 def test_tuning_fits_the_point_and_transfer_terms(plain) -> None:
     """Regression guard (bounds a little above what the fit gives on this plain line, not an
     independent check), over the default band 20 Hz – 2 kHz, the pinned-pinned resonance
-    (~1.2 kHz) included, which a lumped model cannot have: vertical point terms within 1.5 dB
-    RMS, lateral within 2.5 dB (one lateral sleeper body for both rails: the lumped section
-    cannot follow the FE rail's lateral bending waves as well); vertical transfer terms within
-    10 % of the point receptance RMS, lateral within 40 % (the shared sleeper couples the
-    rails laterally a little less than the FE model at 20 Hz and more above 100 Hz)."""
+    (~1.2 kHz) included, which a lumped model cannot have, and the band above 700 Hz weighted
+    four times (it sets the crossing impact): vertical point terms within 1.8 dB RMS, lateral
+    within 3 dB (one lateral sleeper body for both rails: the lumped section cannot follow the
+    FE rail's lateral bending waves as well); vertical transfer terms within 10 % of the point
+    receptance RMS, lateral within 45 % (the shared sleeper couples the rails laterally a
+    little less than the FE model at 20 Hz and more above 100 Hz)."""
     _, _, table = plain
     error = table.error()
-    assert np.nanmax(error.point_rms_db[:, 1]) < 1.5
-    assert np.nanmax(error.point_rms_db[:, 0]) < 2.5
+    assert np.nanmax(error.point_rms_db[:, 1]) < 1.8
+    assert np.nanmax(error.point_rms_db[:, 0]) < 3.0
     assert np.nanmax(error.transfer_rms[:, 1]) < 0.10
-    assert np.nanmax(error.transfer_rms[:, 0]) < 0.40
+    assert np.nanmax(error.transfer_rms[:, 0]) < 0.45
     assert np.all(table.rows[:, cs.SLOT_ON + np.array([1, 3])] == 0)  # never filled: off
 
 
