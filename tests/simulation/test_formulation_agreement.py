@@ -101,7 +101,7 @@ FLIGHT = (
 KNOWN_MISSES = {
     ("through", "RMS axle1_right", "modal"): f"40 % measured: {FLIGHT} (modal lands early)",
     ("through", "RMS axle1_left", "modal"): "5.4 % measured: the other wheel, same landing",
-    ("through", "RMS axle1_right", "corunning"): f"32 % measured: {FLIGHT}",
+    ("through", "RMS axle1_right", "corunning"): f"39 % measured: {FLIGHT}",
 }
 """The checks the formulations do not meet yet (issue 12 stays open on them), each marked a
 strict expected failure: a fix that makes it pass turns the mark into a failure to remove."""
