@@ -159,10 +159,16 @@ def slot_on(row, s):
 @numba.njit(cache=True, nogil=True)
 def assemble(row, M, C, K):
     """Mass, damping and stiffness matrices (N_DOFS, N_DOFS) of the section of ``row``."""
+    assemble_into(row, M, C, K, np.empty(N_DOFS))
+
+
+@numba.njit(cache=True, nogil=True)
+def assemble_into(row, M, C, K, vec):
+    """:func:`assemble` with ``vec`` (N_DOFS,) as scratch: what the time step calls, so that
+    it allocates nothing."""
     M[:] = 0.0
     C[:] = 0.0
     K[:] = 0.0
-    vec = np.empty(N_DOFS)
     for d in range(N_DOFS):
         M[d, d] = row[MASS_OF[d]]
     for e in range(ELEMENT_K.size):

@@ -279,6 +279,7 @@ class WheelsetCoRunning(TrackFormulation):
                 self._positions, self._rows, self._coefficients, self.p, self.u, self.v,
                 self.a, self.f, np.empty_like(self.u), np.empty((n, N_DOFS, 2 * N_SLOTS)),
                 np.zeros(n, dtype=np.int64), np.empty((4, N_DOFS, N_DOFS)),
+                np.empty((4, N_DOFS)),
             )  # fmt: skip
         return self._kernel  # type: ignore[return-value]
 
@@ -287,7 +288,8 @@ class SectionKernel(NamedTuple):
     """The compiled step's state of :class:`WheelsetCoRunning`: the tuned ``positions`` and
     ``rows``, ``scheme`` (dt, β, γ, αm, αf, m, c, k), per section its row ``p``, state ``u``,
     ``v``, ``a`` (14 dofs), rail forces ``f`` (8), the step's load-free response ``free`` and
-    unit responses ``unit`` (14, 8), the last interval of each section, scratch (M, C, K, A)."""
+    unit responses ``unit`` (14, 8), the last interval of each section, scratch matrices
+    (M, C, K, A) and vectors, so the step allocates nothing."""
 
     positions: FloatArray
     rows: FloatArray
@@ -301,6 +303,7 @@ class SectionKernel(NamedTuple):
     unit: FloatArray
     interval: NDArray[np.int64]
     work: FloatArray
+    vectors: FloatArray
 
 
 @numba.njit(cache=True, nogil=True)
@@ -326,11 +329,10 @@ def _prepare_section(k, a):
     s = k.scheme
     dt, beta, gamma, alpha_m, alpha_f, cm, cc, ck = s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7]
     M, C, K, A = k.work[0], k.work[1], k.work[2], k.work[3]
-    cs.assemble(k.p[a], M, C, K)
+    x1, x2, col = k.vectors[0], k.vectors[1], k.vectors[2]
+    cs.assemble_into(k.p[a], M, C, K, k.vectors[3])
     h = dt * dt * (0.5 - beta)
     g = dt * (1.0 - gamma)
-    x1 = np.empty(N_DOFS)
-    x2 = np.empty(N_DOFS)
     u, v, acc = k.u[a], k.v[a], k.a[a]
     for i in range(N_DOFS):
         ut = u[i] + dt * v[i] + h * acc[i]
@@ -348,7 +350,6 @@ def _prepare_section(k, a):
         rhs[r] += alpha_f * k.f[a, r]
     cs.cholesky_in_place(A)
     cs.cholesky_solve(A, rhs)
-    col = np.empty(N_DOFS)
     for r in range(2 * N_SLOTS):
         col[:] = 0.0
         col[r] = 1.0 - alpha_f
