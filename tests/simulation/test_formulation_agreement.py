@@ -99,8 +99,8 @@ FLIGHT = (
     "landing 2 ms earlier or later than fe's puts most of the panel's RMS difference there"
 )
 KNOWN_MISSES = {
-    ("through", "RMS axle1_right", "modal"): f"40 % measured: {FLIGHT} (modal lands early)",
-    ("through", "RMS axle1_left", "modal"): "5.4 % measured: the other wheel, same landing",
+    ("through", "RMS axle1_right", "modal"): f"40–44 % measured: {FLIGHT} (modal lands early)",
+    ("through", "RMS axle1_left", "modal"): "5.4–5.5 % measured: the other wheel, same landing",
     ("through", "RMS axle1_right", "corunning"): f"39 % measured: {FLIGHT}",
 }
 """The checks the formulations do not meet yet (issue 12 stays open on them), each marked a
