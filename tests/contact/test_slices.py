@@ -9,6 +9,7 @@ import pytest
 
 from turnout.contact.geometry import GAMMA, N_FIELDS, SEP, VALID, Y_RAIL
 from turnout.contact.hertz import hertz_table
+from turnout.contact.kp_step import N_PATCH
 from turnout.contact.model import tangential_data
 from turnout.contact.profiles import DATA, Profile, manchester_rail
 from turnout.contact.sampling import SampledProfile
@@ -188,8 +189,9 @@ def test_sliced_wheel_contact_matches_wheel_contact(
     htab, hdu = hertz_table()
     ftab = tangential_data(contact.material)
     ref_cand, ref_total = np.empty((2, N_CAND)), np.empty(N_TOTAL)
+    scratch = np.empty((2, N_FIELDS)), np.empty((2, 2, N_PATCH))
     wheel_contact(*contact.table(10).kernel_args(), htab, hdu, ftab, contact.params, 1, 30.0,
-                  0.0, ws, np.zeros(5), ref_cand, ref_total, np.empty((2, N_FIELDS)))  # fmt: skip
+                  0.0, ws, np.zeros(5), ref_cand, ref_total, *scratch)  # fmt: skip
     assert total[2] < -1e4  # the wheel is pushed up
     np.testing.assert_allclose(cand, ref_cand, rtol=1e-10, atol=1e-12)
     np.testing.assert_allclose(total, ref_total, rtol=1e-10, atol=1e-9)
@@ -198,7 +200,7 @@ def test_sliced_wheel_contact_matches_wheel_contact(
     yawed[WS_PSI] = 12e-3
     cand_yawed, total_yawed = contact.evaluate(1, 0.0, yawed, speed=30.0)
     wheel_contact(*contact.table(10).kernel_args(), htab, hdu, ftab, contact.params, 1, 30.0, 0.0,
-                  yawed, np.zeros(5), ref_cand, ref_total, np.empty((2, N_FIELDS)))  # fmt: skip
+                  yawed, np.zeros(5), ref_cand, ref_total, *scratch)  # fmt: skip
     np.testing.assert_allclose(cand_yawed, ref_cand, rtol=1e-10, atol=1e-12)
     np.testing.assert_allclose(total_yawed, ref_total, rtol=1e-10, atol=1e-9)
     k = int(np.argmax(cand_yawed[:, C_N]))

@@ -18,6 +18,8 @@ from turnout.contact.fastsim import ELLIPTIC, PARABOLIC
 from turnout.contact.fastsim_table import FastsimTable, cached_fastsim_table
 from turnout.contact.geometry import N_FIELDS
 from turnout.contact.hertz import elastic_modulus, hertz_table
+from turnout.contact.kik_piotrowski import MAX_PATCHES
+from turnout.contact.kp_step import N_PATCH
 from turnout.contact.profiles import Profile, manchester_rail, manchester_wheel
 from turnout.contact.sampling import sample
 from turnout.contact.table import ContactTable, build_table
@@ -27,12 +29,15 @@ from turnout.contact.wheel_rail import (
     N_RAIL,
     N_TOTAL,
     N_WS,
+    NORMAL_HERTZ,
+    NORMAL_KP,
     P_B,
     P_ESTAR,
     P_FS_DLOGAB,
     P_FS_LOGAB0,
     P_G,
     P_MU,
+    P_NORMAL,
     P_NU,
     P_R0,
     P_TANGENTIAL,
@@ -49,6 +54,10 @@ TANGENTIAL_MODELS = ("fastsim", "polach")
 """The tangential contact models (``[contact] tangential``): Kalker's FASTSIM, tabulated
 (:mod:`turnout.contact.fastsim_table`, the default), or Polach's method
 (:mod:`turnout.contact.creep`)."""
+NORMAL_MODELS = {"hertz": NORMAL_HERTZ, "kik-piotrowski": NORMAL_KP}
+"""The normal contact models (``[contact] normal``): a Hertzian ellipse on each candidate (the
+default), or the Kik–Piotrowski patches of the profiles' separation near it
+(:mod:`turnout.contact.kp_step`; non-Hertzian, several patches per candidate)."""
 TRACTION_BOUNDS = {"parabolic": PARABOLIC, "elliptic": ELLIPTIC}
 """FASTSIM's traction bound (``[contact] traction_bound``): Kalker's parabolic one, or the
 Hertzian (elliptic) pressure times μ."""
@@ -58,7 +67,8 @@ Hertzian (elliptic) pressure times μ."""
 class Material:
     """Steel on steel: shear modulus G [Pa], Poisson's ratio ν, friction coefficient μ; and the
     tangential model that turns creepage into force on this material (``tangential``, one of
-    :data:`TANGENTIAL_MODELS`; ``traction_bound``, FASTSIM's, one of :data:`TRACTION_BOUNDS`).
+    :data:`TANGENTIAL_MODELS`; ``traction_bound``, FASTSIM's, one of :data:`TRACTION_BOUNDS`);
+    and the normal model (``normal``, one of :data:`NORMAL_MODELS`).
 
     Why FASTSIM by default: Polach's spin-enlarged creepage caps the resultant at 0.69 μN in
     full sliding at flange contact, where FASTSIM gives 0.99 μN and CONTACT's exact theory
@@ -71,6 +81,7 @@ class Material:
     friction: float = 0.3
     tangential: str = "fastsim"
     traction_bound: str = "parabolic"
+    normal: str = "hertz"
 
     def __post_init__(self) -> None:
         require_positive("shear_modulus", self.shear_modulus)
@@ -78,6 +89,7 @@ class Material:
         elastic_modulus(self.shear_modulus, self.poisson)  # validates ν
         require_choice("tangential", self.tangential, TANGENTIAL_MODELS)
         require_choice("traction_bound", self.traction_bound, tuple(TRACTION_BOUNDS))
+        require_choice("normal", self.normal, tuple(NORMAL_MODELS))
 
 
 @lru_cache(maxsize=4)
@@ -113,6 +125,7 @@ def contact_params(material: Material, layout: Layout, rail_offset: float) -> np
     p[P_R0] = layout.nominal_radius
     p[P_B] = layout.wheel_offset
     p[P_YRAIL] = rail_offset
+    p[P_NORMAL] = NORMAL_MODELS[material.normal]
     table = tangential_table(material)
     p[P_TANGENTIAL] = TANGENTIAL_POLACH if table is None else TANGENTIAL_FASTSIM
     if table is not None:
@@ -128,6 +141,14 @@ class WheelRailContact:
     layout: Layout
     rail_offset: float
     material: Material = field(default_factory=Material)
+
+    def __post_init__(self) -> None:
+        if self.material.normal != "hertz":  # a table holds no separation to work on
+            raise InputError(
+                "material.normal", self.material.normal,
+                "'hertz' for a WheelRailContact (the Kik–Piotrowski patches need the rail "
+                "profiles: use SlicedContact)",
+            )  # fmt: skip
 
     @property
     def params(self) -> np.ndarray:
@@ -171,7 +192,10 @@ class WheelRailContact:
         cand = np.empty((2, N_CAND))
         total = np.empty(N_TOTAL)
         geo = np.empty((2, N_FIELDS))
-        wheel_contact(*self.kernel_args(), side, speed, curvature, ws, rail, cand, total, geo)
+        patches = np.empty((2, MAX_PATCHES, N_PATCH))
+        wheel_contact(
+            *self.kernel_args(), side, speed, curvature, ws, rail, cand, total, geo, patches
+        )
         return cand, total
 
 

@@ -33,22 +33,29 @@ outside the slices' range and the end slice was used.
 
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
 
 from turnout.contact.geometry import N_FIELDS, VALID, candidates_array, default_split
 from turnout.contact.hertz import hertz_table
+from turnout.contact.kp_step import KPSurfaces, kp_patches, kp_surfaces, kp_work, set_rail
 from turnout.contact.model import Material, contact_params, tangential_data
 from turnout.contact.profiles import Profile
 from turnout.contact.sampling import SampledProfile, sample
 from turnout.contact.slices import RailSlices
 from turnout.contact.table import ContactTable, cached_table, table_lookup
 from turnout.contact.wheel_rail import (
+    CONFORMAL,
     N_CAND,
     N_RAIL,
     N_TOTAL,
     N_WS,
+    NORMAL_KP,
     P_B,
+    P_ESTAR,
+    P_NORMAL,
     P_R0,
     P_YRAIL,
     RAIL_DY,
@@ -122,6 +129,7 @@ def sliced_wheel_contact(
     hdu,
     ftab,
     params,
+    surfaces,
     side,
     speed,
     curvature,
@@ -132,36 +140,54 @@ def sliced_wheel_contact(
     total,
     geo,
     work,
+    kw,
 ):
     """Contact of one wheel at track position ``x`` [m] on a sliced rail; fills ``cand``
     (2, N_CAND) and ``total`` (N_TOTAL) as :func:`wheel_contact`; returns the status.
 
-    ``positions … params``: :meth:`SlicedContact.kernel_args`; ``geo`` and ``work``
-    (2, N_FIELDS) scratch.
+    ``positions … surfaces``: :meth:`SlicedContact.kernel_args` (``surfaces``' rail rows are
+    the slices); ``geo`` and ``work`` (2, N_FIELDS) scratch, ``kw`` the Kik–Piotrowski
+    scratch (:func:`~turnout.contact.kp_step.kp_work`).
     """
-    dy, dz, phi = pose_kernel(
-        side, ws[WS_Y], ws[WS_Z], ws[WS_PHI], ws[WS_PSI], params[P_B], params[P_R0],
-        params[P_YRAIL], rail[RAIL_DY], rail[RAIL_DZ], rail[RAIL_PHI],
+    n = positions.size
+    i = 0
+    if n > 1:
+        i = min(max(np.searchsorted(positions, x, side="right") - 1, 0), n - 2)
+    j = min(i + 1, n - 1)
+    status = window_wheel_contact(
+        positions[i], positions[j], data[i], data[j], dy0, ddy, phi0, dphi, htab, hdu, ftab,
+        params, surfaces, i, j, side, speed, curvature, x, ws, rail, cand, total, geo, work, kw,
     )  # fmt: skip
-    status = sliced_lookup(positions, data, dy0, ddy, phi0, dphi, x, dy, phi, geo, work)
-    contact_forces(geo, dz, htab, hdu, ftab, params, side, speed, curvature, ws, rail, cand, total)
-    total[T_STATUS] = status
+    if n > 1 and (x < positions[0] or x > positions[n - 1]):
+        status |= 2
+        total[T_STATUS] = status
     return status
 
 
 @numba.njit(cache=True, nogil=True)
 def window_wheel_contact(
-    x_a, x_b, data_a, data_b, dy0, ddy, phi0, dphi, htab, hdu, ftab, params, side, speed,
-    curvature, x, ws, rail, cand, total, geo, work,
+    x_a, x_b, data_a, data_b, dy0, ddy, phi0, dphi, htab, hdu, ftab, params, surfaces, ia, ib,
+    side, speed, curvature, x, ws, rail, cand, total, geo, work, kw,
 ):  # fmt: skip
     """:func:`sliced_wheel_contact` between two slices given by their tables (the coupled
-    loop's per-pair window, :func:`window_lookup`); returns the table status."""
+    loop's per-pair window, :func:`window_lookup`) and their rows ``ia``, ``ib`` in
+    ``surfaces`` (:class:`~turnout.contact.kp_step.KPSurfaces`, read only for the
+    Kik–Piotrowski normal contact); returns the table status."""
     dy, dz, phi = pose_kernel(
         side, ws[WS_Y], ws[WS_Z], ws[WS_PHI], ws[WS_PSI], params[P_B], params[P_R0],
         params[P_YRAIL], rail[RAIL_DY], rail[RAIL_DZ], rail[RAIL_PHI],
     )  # fmt: skip
     status = window_lookup(x_a, x_b, data_a, data_b, dy0, ddy, phi0, dphi, x, dy, phi, geo, work)
-    contact_forces(geo, dz, htab, hdu, ftab, params, side, speed, curvature, ws, rail, cand, total)
+    if params[P_NORMAL] == NORMAL_KP:
+        w = 0.0 if x_b <= x_a else min(max((x - x_a) / (x_b - x_a), 0.0), 1.0)
+        kp_patches(
+            geo, dz, dy, phi, ws[WS_PSI], params[P_R0], params[P_ESTAR],
+            CONFORMAL / params[P_R0], surfaces, ia, ib, w, kw,
+        )  # fmt: skip
+    contact_forces(
+        geo, kw.patches, dz, htab, hdu, ftab, params, side, speed, curvature, ws, rail, cand,
+        total,
+    )  # fmt: skip
     total[T_STATUS] = status
     return status
 
@@ -242,33 +268,50 @@ class SlicedContact:
             )
         return self._stacked
 
+    def samples(self) -> int:
+        """The most samples of any slice's sampled profile (the KP surfaces' row length)."""
+        return max(math.floor(p.width / self.spacing + 1e-9) + 1 for p in self.slices.profiles)
+
+    def surfaces(self, rows: tuple[int, ...] | None = None) -> KPSurfaces:
+        """The Kik–Piotrowski surfaces of the slices ``rows`` (all by default) in that order,
+        empty (one unfilled row) when the material's normal model is Hertz."""
+        if self.material.normal == "hertz":
+            return kp_surfaces(self.wheel, self.split, 1, 1)
+        rows = tuple(range(len(self.slices))) if rows is None else rows
+        out = kp_surfaces(self.wheel, self.split, len(rows), self.samples())
+        for r, i in enumerate(rows):
+            set_rail(out, r, self.sampled_rail(i))
+        return out
+
     def kernel_args(
         self,
     ) -> tuple[
         np.ndarray, np.ndarray, float, float, float, float, np.ndarray, float, np.ndarray,
-        np.ndarray,
+        np.ndarray, KPSurfaces,
     ]:  # fmt: skip
-        """(positions, data, dy0, ddy, phi0, dphi, htab, hdu, ftab, params): the leading
-        arguments of :func:`sliced_wheel_contact`."""
+        """(positions, data, dy0, ddy, phi0, dphi, htab, hdu, ftab, params, surfaces): the
+        leading arguments of :func:`sliced_wheel_contact`."""
         data = self.stacked_tables()
         t = self.table(0)
         htab, hdu = hertz_table()
         return (
             np.ascontiguousarray(self.slices.positions), data, t.dy0, t.ddy, t.phi0, t.dphi,
-            htab, hdu, tangential_data(self.material), self.params,
+            htab, hdu, tangential_data(self.material), self.params, self.surfaces(),
         )  # fmt: skip
 
-    def _pair_data(self, x: float) -> tuple[np.ndarray, np.ndarray]:
-        """Positions and data of only the two slices around ``x`` (avoids building all)."""
+    def _pair_data(self, x: float) -> tuple[np.ndarray, np.ndarray, KPSurfaces]:
+        """Positions, data and surfaces of only the two slices around ``x`` (avoids building
+        all)."""
         if len(self.slices) == 1:
-            return self.slices.positions, self.table(0).data[None]
+            return self.slices.positions, self.table(0).data[None], self.surfaces((0,))
         i, _ = self.slices.interval(x)
         data = np.stack((self.table(i).data, self.table(i + 1).data))
-        return np.ascontiguousarray(self.slices.positions[i : i + 2]), data
+        positions = np.ascontiguousarray(self.slices.positions[i : i + 2])
+        return positions, data, self.surfaces((i, i + 1))
 
     def geometry(self, x: float, dy: float, phi: float = 0.0) -> tuple[np.ndarray, int]:
         """((2, N_FIELDS) blended candidates, status) at ``x`` [m], pose (dy [m], phi [rad])."""
-        positions, data = self._pair_data(x)
+        positions, data, _ = self._pair_data(x)
         t = self.table(0)
         out = np.empty((2, N_FIELDS))
         work = np.empty((2, N_FIELDS))
@@ -307,16 +350,16 @@ class SlicedContact:
         rail = np.zeros(N_RAIL) if rail is None else np.asarray(rail, dtype=float)
         if ws.shape != (N_WS,) or rail.shape != (N_RAIL,):
             raise InputError("ws, rail", (ws.shape, rail.shape), f"shapes ({N_WS},), ({N_RAIL},)")
-        positions, data = self._pair_data(x)
+        positions, data, surfaces = self._pair_data(x)
         t = self.table(0)
         htab, hdu = hertz_table()
         cand = np.empty((2, N_CAND))
         total = np.empty(N_TOTAL)
         sliced_wheel_contact(
             positions, data, t.dy0, t.ddy, t.phi0, t.dphi, htab, hdu,
-            tangential_data(self.material), self.params, side, speed,
+            tangential_data(self.material), self.params, surfaces, side, speed,
             curvature, float(x), ws, rail, cand, total, np.empty((2, N_FIELDS)),
-            np.empty((2, N_FIELDS)),
+            np.empty((2, N_FIELDS)), kp_work(surfaces),
         )  # fmt: skip
         if float(x) < self.slices.x_range[0] or float(x) > self.slices.x_range[1]:
             total[T_STATUS] = int(total[T_STATUS]) | 2

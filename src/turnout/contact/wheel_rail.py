@@ -74,12 +74,29 @@ from turnout.contact.geometry import (
 )
 from turnout.contact.hertz import hertz_contact
 from turnout.contact.kalker import kalker_coefficients
+from turnout.contact.kik_piotrowski import MAX_PATCHES
+from turnout.contact.kp_step import (
+    N_PATCH,
+    PATCH_A,
+    PATCH_B,
+    PATCH_DELTA,
+    PATCH_GAMMA,
+    PATCH_N,
+    PATCH_VALID,
+    PATCH_YR,
+    PATCH_ZR,
+    PATCH_ZW,
+)
 from turnout.contact.table import table_lookup
 from turnout.contact.wheelset import pose_kernel
 
-P_G, P_NU, P_ESTAR, P_MU, P_R0, P_B, P_YRAIL, P_TANGENTIAL, P_FS_LOGAB0, P_FS_DLOGAB = range(10)
-N_PARAMS = 10
+(P_G, P_NU, P_ESTAR, P_MU, P_R0, P_B, P_YRAIL, P_TANGENTIAL, P_FS_LOGAB0, P_FS_DLOGAB,
+ P_NORMAL) = range(11)  # fmt: skip
+N_PARAMS = 11
 TANGENTIAL_POLACH, TANGENTIAL_FASTSIM = 0.0, 1.0
+NORMAL_HERTZ, NORMAL_KP = 0.0, 1.0
+"""``params[P_NORMAL]``: Hertz on each candidate, or the Kik–Piotrowski patches
+(:mod:`turnout.contact.kp_step`)."""
 """``params[P_TANGENTIAL]``: the tangential model (the FASTSIM table's axis of log(a/b) in
 ``params[P_FS_LOGAB0]``, ``params[P_FS_DLOGAB]``, its data the ``ftab`` argument)."""
 WS_Y, WS_Z, WS_PHI, WS_PSI, WS_VX, WS_VY, WS_VZ, WS_VPHI, WS_VPSI, WS_OMEGA = range(10)
@@ -117,36 +134,49 @@ def wheel_contact(
     cand,
     total,
     geo,
+    patches,
 ):
     """Contact of one wheel; fills ``cand`` (2, N_CAND) and ``total`` (N_TOTAL), returns status.
 
     ``data … dphi``: :meth:`ContactTable.kernel_args`; ``htab, hdu``: :func:`hertz_table`;
     ``ftab``: the FASTSIM table's data (:func:`turnout.contact.model.tangential_data`);
-    ``geo`` (2, N_FIELDS) scratch. ``speed`` V [m/s] > 0, ``curvature`` κ [1/m] (right > 0).
+    ``geo`` (2, N_FIELDS) and ``patches`` (2, MAX_PATCHES, N_PATCH) scratch. ``speed`` V [m/s]
+    > 0, ``curvature`` κ [1/m] (right > 0). Hertz only: a table alone holds no separation for
+    the Kik–Piotrowski patches (those are :mod:`turnout.contact.sliced_contact`'s).
     """
+    if params[P_NORMAL] != NORMAL_HERTZ:
+        raise ValueError("wheel_contact is Hertz only (params[P_NORMAL])")
     dy, dz, phi = pose_kernel(
         side, ws[WS_Y], ws[WS_Z], ws[WS_PHI], ws[WS_PSI], params[P_B], params[P_R0],
         params[P_YRAIL], rail[RAIL_DY], rail[RAIL_DZ], rail[RAIL_PHI],
     )  # fmt: skip
     status = table_lookup(data, dy0, ddy, phi0, dphi, dy, phi, geo)
-    contact_forces(geo, dz, htab, hdu, ftab, params, side, speed, curvature, ws, rail, cand, total)
+    contact_forces(
+        geo, patches, dz, htab, hdu, ftab, params, side, speed, curvature, ws, rail, cand, total
+    )
     total[T_STATUS] = status
     return status
 
 
 @numba.njit(cache=True, nogil=True)
-def contact_forces(geo, dz, htab, hdu, ftab, params, side, speed, curvature, ws, rail, cand, total):
+def contact_forces(
+    geo, patches, dz, htab, hdu, ftab, params, side, speed, curvature, ws, rail, cand, total
+):  # fmt: skip
     """The physics of :func:`wheel_contact` on the candidates ``geo`` (2, N_FIELDS) of the
-    wheel's pose (its vertical position ``dz`` [m] relative to the rail profile): Hertz,
-    creepages, Polach or tabulated FASTSIM (``params[P_TANGENTIAL]``, with its spin moment);
-    fills ``cand`` and ``total`` (status 0)."""
+    wheel's pose (its vertical position ``dz`` [m] relative to the rail profile): the normal
+    problem (Hertz on each candidate, or with ``params[P_NORMAL]`` = :data:`NORMAL_KP` the
+    Kik–Piotrowski ``patches`` (2, MAX_PATCHES, N_PATCH) of
+    :func:`~turnout.contact.kp_step.kp_patches`, unread otherwise), creepages, Polach or
+    tabulated FASTSIM (``params[P_TANGENTIAL]``, with its spin moment); fills ``cand`` and
+    ``total`` (status 0). Each of a slot's KP patches gets its own creepages and creep forces;
+    ``cand`` holds the deepest one's, with the slot's total load and load-weighted rolling
+    radius."""
     r0 = params[P_R0]
     yaw = ws[WS_PSI]
     curv_floor = CONFORMAL / r0  # ≈ the Hertz floor on B, bounding the meridian's move
+    kp = params[P_NORMAL] == NORMAL_KP
     for f in range(N_TOTAL):
         total[f] = 0.0
-    rl = side * rail[RAIL_PHI]
-    crl, srl = math.cos(rl), math.sin(rl)
     for k in range(2):
         for f in range(N_CAND):
             cand[k, f] = 0.0
@@ -161,35 +191,33 @@ def contact_forces(geo, dz, htab, hdu, ftab, params, side, speed, curvature, ws,
             yaw, radius, geo[k, Y_WHEEL], tan_rail, geo[k, CURV_WHEEL], geo[k, CURV_RAIL],
             curv_floor,
         )  # fmt: skip
-        gamma_rail = geo[k, GAMMA] + d_gamma
-        radius += d_radius
-        y_rail = geo[k, Y_RAIL] + d_eta
-        z_rail = geo[k, Z_RAIL] + d_zeta
-        gamma = gamma_rail - rl  # the rail's roll turns the contact normal in track axes
-        # their cosines and sines without trigonometry: the table's angle from its tangent,
-        # turned by Δγ (< 0.02 rad: the series' error < 1e-13) and by the rail's roll
-        cos_rail = 1.0 / math.sqrt(1.0 + tan_rail * tan_rail)
-        sin_rail = tan_rail * cos_rail
-        d2 = d_gamma * d_gamma
-        cd, sd = 1.0 - 0.5 * d2 * (1.0 - d2 / 12.0), d_gamma * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0))
-        cos_rail, sin_rail = cos_rail * cd - sin_rail * sd, sin_rail * cd + cos_rail * sd
-        c, s = cos_rail * crl + sin_rail * srl, sin_rail * crl - cos_rail * srl
-        # contact point: rail-local (η_r, ζ_r) → side-local → track axes
-        eta = params[P_YRAIL] + side * rail[RAIL_DY] + crl * y_rail - srl * z_rail
-        zeta = rail[RAIL_DZ] + srl * y_rail + crl * z_rail
-        arm_y = side * eta - ws[WS_Y]
-        arm_z = zeta - (ws[WS_Z] - r0)
-        arm_x = contact_lead(side, ws[WS_PHI], yaw, arm_y, arm_z, c, s)
-        cand[k, C_GAMMA] = gamma
-        cand[k, C_RADIUS] = radius
-        cand[k, C_Y] = side * eta
-        cand[k, C_Z] = zeta
-        cand[k, C_X] = arm_x
+        frame = _frame(
+            geo[k, GAMMA], tan_rail, d_gamma, geo[k, Y_RAIL] + d_eta, geo[k, Z_RAIL] + d_zeta,
+            side, params, ws, rail,
+        )  # fmt: skip
+        _set_point(cand[k], frame, radius + d_radius, side)
+        if kp:
+            first = True
+            for p in range(patches.shape[1]):
+                row = patches[k, p]
+                if row[PATCH_VALID] <= 0.0:
+                    continue
+                frame = _frame(
+                    row[PATCH_GAMMA], math.tan(row[PATCH_GAMMA]), d_gamma, row[PATCH_YR] + d_eta,
+                    row[PATCH_ZR] + d_zeta, side, params, ws, rail,
+                )  # fmt: skip
+                _patch_forces(
+                    frame, r0 + row[PATCH_ZW] + d_radius, row[PATCH_N], row[PATCH_A],
+                    row[PATCH_B], row[PATCH_DELTA], first, ftab, params, side, speed, curvature,
+                    ws, rail, cand[k], total,
+                )  # fmt: skip
+                first = False
+            continue
         # vertical overlap → normal approach
-        delta = (dz - geo[k, SEP] - d_sep) * cos_rail
+        delta = (dz - geo[k, SEP] - d_sep) * frame[3]
         if delta <= 0.0:
             continue
-        A = 0.5 * c / radius
+        A = 0.5 * frame[1] / radius
         B = max(0.5 * (geo[k, CURV_WHEEL] + geo[k, CURV_RAIL]), CONFORMAL * A)
         load, a, b = hertz_contact(htab, hdu, A, B, params[P_ESTAR], delta)
         if weight < 1.0:  # a fading candidate carries a share of the load on a smaller patch
@@ -197,47 +225,107 @@ def contact_forces(geo, dz, htab, hdu, ftab, params, side, speed, curvature, ws,
             shrink = weight ** (1.0 / 3.0)
             a *= shrink
             b *= shrink
-        c11, c22, c23 = kalker_coefficients(a / b, params[P_NU])
-        xi_x, xi_y, spin = wheel_creepages(
-            side, speed, curvature, ws[WS_Y], ws[WS_PHI], yaw, ws[WS_VX], ws[WS_VY],
-            ws[WS_VZ], ws[WS_VPHI], ws[WS_VPSI], ws[WS_OMEGA], arm_x, arm_y, arm_z, gamma,
-            rail[RAIL_VY], rail[RAIL_VZ],
+        _patch_forces(
+            frame, radius + d_radius, load, a, b, delta, True, ftab, params, side, speed,
+            curvature, ws, rail, cand[k], total,
         )  # fmt: skip
-        if params[P_TANGENTIAL] == TANGENTIAL_FASTSIM:
-            fx, fy, mz = fastsim_tabulated(
-                xi_x, xi_y, spin, load, a, b, params[P_MU], params[P_G], c11, c22, c23, ftab,
-                params[P_FS_LOGAB0], params[P_FS_DLOGAB],
-            )  # fmt: skip
-        else:
-            fx, fy = polach(xi_x, xi_y, spin, load, a, b, params[P_MU], params[P_G], c11, c22, c23)
-            mz = 0.0
-        cand[k, C_MZ] = mz
-        cand[k, C_N] = load
-        cand[k, C_FX] = fx
-        cand[k, C_FY] = fy
-        cand[k, C_DELTA] = delta
-        cand[k, C_A] = a
-        cand[k, C_B] = b
-        cand[k, C_XIX] = xi_x
-        cand[k, C_XIY] = xi_y
-        cand[k, C_SPIN] = spin
-        f_eta = fy * c - load * s  # on the wheel, side-local
-        f_zeta = -fy * s - load * c
-        f_y = side * f_eta
-        total[T_FX] += fx
-        total[T_FY] += f_y
-        total[T_FZ] += f_zeta
-        total[T_MX] += arm_y * f_zeta - arm_z * f_y
-        total[T_MY] += arm_z * fx - arm_x * f_zeta
-        total[T_MZ] += arm_x * f_y - arm_y * fx
-        # the spin moment about the contact normal, side-local (0, s, c): mirrored for the left
-        total[T_MY] += mz * s
-        total[T_MZ] += side * mz * c
-        total[T_Y] += -f_eta
-        total[T_Q] += -f_zeta
     total[T_RX] = -total[T_FX]
     total[T_RY] = -total[T_FY]
     total[T_RZ] = -total[T_FZ]
+
+
+@numba.njit(cache=True, nogil=True)
+def _frame(gamma_rail, tan_rail, d_gamma, y_rail, z_rail, side, params, ws, rail):
+    """(γ, cos γ, sin γ, cos γ_r, η, ζ, x_c, arm y, arm z) of a contact at the rail-local
+    point (``y_rail``, ``z_rail``) on a rail surface at the contact angle ``gamma_rail``
+    (tangent ``tan_rail``) turned by ``d_gamma`` (the yaw's): γ in track axes (the rail's roll
+    included), γ_r rail-local; the point η, ζ in track axes (``side`` times η is its track y);
+    its lead x_c and arms from the wheelset centre."""
+    rl = side * rail[RAIL_PHI]
+    crl, srl = math.cos(rl), math.sin(rl)
+    # cosine and sine without trigonometry: from the tangent, turned by Δγ (< 0.02 rad: the
+    # series' error < 1e-13) and by the rail's roll
+    cos_rail = 1.0 / math.sqrt(1.0 + tan_rail * tan_rail)
+    sin_rail = tan_rail * cos_rail
+    d2 = d_gamma * d_gamma
+    cd, sd = 1.0 - 0.5 * d2 * (1.0 - d2 / 12.0), d_gamma * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0))
+    cos_rail, sin_rail = cos_rail * cd - sin_rail * sd, sin_rail * cd + cos_rail * sd
+    c, s = cos_rail * crl + sin_rail * srl, sin_rail * crl - cos_rail * srl
+    gamma = gamma_rail + d_gamma - rl
+    # contact point: rail-local (η_r, ζ_r) → side-local → track axes
+    eta = params[P_YRAIL] + side * rail[RAIL_DY] + crl * y_rail - srl * z_rail
+    zeta = rail[RAIL_DZ] + srl * y_rail + crl * z_rail
+    arm_y = side * eta - ws[WS_Y]
+    arm_z = zeta - (ws[WS_Z] - params[P_R0])
+    arm_x = contact_lead(side, ws[WS_PHI], ws[WS_PSI], arm_y, arm_z, c, s)
+    return gamma, c, s, cos_rail, eta, zeta, arm_x, arm_y, arm_z
+
+
+@numba.njit(cache=True, nogil=True)
+def _set_point(cand_k, frame, radius, side):
+    """A candidate's geometry fields (γ, rolling radius, point, lead) from its ``frame``."""
+    gamma, _, _, _, eta, zeta, arm_x, _, _ = frame
+    cand_k[C_GAMMA] = gamma
+    cand_k[C_RADIUS] = radius
+    cand_k[C_Y] = side * eta
+    cand_k[C_Z] = zeta
+    cand_k[C_X] = arm_x
+
+
+@numba.njit(cache=True, nogil=True)
+def _patch_forces(
+    frame, radius, load, a, b, delta, first, ftab, params, side, speed, curvature, ws, rail,
+    cand_k, total,
+):  # fmt: skip
+    """Creepages and creep forces of one patch (normal ``load`` [N] on the ellipse ``a``,
+    ``b`` [m], approach ``delta`` [m]) at ``frame`` (:func:`_frame`); added to ``total`` and
+    written to ``cand_k`` (its geometry and forces if ``first``, else only the load and the
+    load-weighted rolling radius)."""
+    gamma, c, s, _, _, _, arm_x, arm_y, arm_z = frame
+    c11, c22, c23 = kalker_coefficients(a / b, params[P_NU])
+    xi_x, xi_y, spin = wheel_creepages(
+        side, speed, curvature, ws[WS_Y], ws[WS_PHI], ws[WS_PSI], ws[WS_VX], ws[WS_VY],
+        ws[WS_VZ], ws[WS_VPHI], ws[WS_VPSI], ws[WS_OMEGA], arm_x, arm_y, arm_z, gamma,
+        rail[RAIL_VY], rail[RAIL_VZ],
+    )  # fmt: skip
+    if params[P_TANGENTIAL] == TANGENTIAL_FASTSIM:
+        fx, fy, mz = fastsim_tabulated(
+            xi_x, xi_y, spin, load, a, b, params[P_MU], params[P_G], c11, c22, c23, ftab,
+            params[P_FS_LOGAB0], params[P_FS_DLOGAB],
+        )  # fmt: skip
+    else:
+        fx, fy = polach(xi_x, xi_y, spin, load, a, b, params[P_MU], params[P_G], c11, c22, c23)
+        mz = 0.0
+    if first:
+        _set_point(cand_k, frame, radius, side)
+        cand_k[C_MZ] = mz
+        cand_k[C_N] = load
+        cand_k[C_FX] = fx
+        cand_k[C_FY] = fy
+        cand_k[C_DELTA] = delta
+        cand_k[C_A] = a
+        cand_k[C_B] = b
+        cand_k[C_XIX] = xi_x
+        cand_k[C_XIY] = xi_y
+        cand_k[C_SPIN] = spin
+    else:
+        held = cand_k[C_N]
+        cand_k[C_RADIUS] = (held * cand_k[C_RADIUS] + load * radius) / max(held + load, 1e-300)
+        cand_k[C_N] = held + load
+    f_eta = fy * c - load * s  # on the wheel, side-local
+    f_zeta = -fy * s - load * c
+    f_y = side * f_eta
+    total[T_FX] += fx
+    total[T_FY] += f_y
+    total[T_FZ] += f_zeta
+    total[T_MX] += arm_y * f_zeta - arm_z * f_y
+    total[T_MY] += arm_z * fx - arm_x * f_zeta
+    total[T_MZ] += arm_x * f_y - arm_y * fx
+    # the spin moment about the contact normal, side-local (0, s, c): mirrored for the left
+    total[T_MY] += mz * s
+    total[T_MZ] += side * mz * c
+    total[T_Y] += -f_eta
+    total[T_Q] += -f_zeta
 
 
 @numba.njit(cache=True)
@@ -249,10 +337,11 @@ def wheels_contact(
     ``ws`` (n, N_WS), ``rail`` (n, N_RAIL), ``cand`` (n, 2, N_CAND), ``total`` (n, N_TOTAL).
     Returns the number of wheels whose pose fell outside the table."""
     geo = np.empty((2, N_FIELDS))
+    patches = np.empty((2, MAX_PATCHES, N_PATCH))
     outside = 0
     for i in range(sides.size):
         outside += wheel_contact(
             data, dy0, ddy, phi0, dphi, htab, hdu, ftab, params, sides[i], speed, curvature[i],
-            ws[i], rail[i], cand[i], total[i], geo,
+            ws[i], rail[i], cand[i], total[i], geo, patches,
         )  # fmt: skip
     return outside

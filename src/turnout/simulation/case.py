@@ -29,6 +29,7 @@
     [contact]
     friction = 0.3
     tangential = "fastsim"         # fastsim (tabulated, the default) | polach
+    normal = "hertz"               # hertz (the default) | kik-piotrowski
     traction_bound = "parabolic"   # FASTSIM's: parabolic | elliptic
     wheel_profile = "my_wheel.prw" # Simpack .prw; default: the bundled S1002
     rail_profile = "my_rail.prr"   # Simpack .prr, upright; default: the bundled UIC60
@@ -52,7 +53,7 @@ from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
-from turnout.contact.model import TANGENTIAL_MODELS, TRACTION_BOUNDS
+from turnout.contact.model import NORMAL_MODELS, TANGENTIAL_MODELS, TRACTION_BOUNDS
 from turnout.errors import InputError
 from turnout.track.options import FormulationOptions
 from turnout.track.registry import FORMULATIONS, options_for
@@ -128,6 +129,7 @@ class Case:
     friction: float = 0.3
     tangential: str = "fastsim"
     traction_bound: str = "parabolic"
+    normal: str = "hertz"
     wheel_profile: str = ""
     rail_profile: str = ""
     rail_inclination: float = 1.0 / 40.0
@@ -173,6 +175,7 @@ class Case:
             raise InputError("contact.rail_inclination", self.rail_inclination, "0 to 0.1 (1:10)")
         require_choice("contact.tangential", self.tangential, TANGENTIAL_MODELS)
         require_choice("contact.traction_bound", self.traction_bound, tuple(TRACTION_BOUNDS))
+        require_choice("contact.normal", self.normal, tuple(NORMAL_MODELS))
 
     @property
     def speed_m_per_s(self) -> float:
@@ -231,6 +234,7 @@ _TABLES: dict[str, dict[str, str]] = {
         "friction": "friction",
         "tangential": "tangential",
         "traction_bound": "traction_bound",
+        "normal": "normal",
         "wheel_profile": "wheel_profile",
         "rail_profile": "rail_profile",
         "rail_inclination": "rail_inclination",

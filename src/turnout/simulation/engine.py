@@ -154,8 +154,9 @@ class Loop:
             np.zeros(n_pairs), np.zeros(n_wheels), np.zeros(n_wheels),
             np.zeros((n_pairs, N_WS)), np.zeros((n_pairs, N_RAIL)),
             np.zeros((n_pairs, 2, N_CAND)), np.zeros((n_pairs, N_TOTAL)), np.zeros(2 * n_pairs),
-            newton_work(n_pairs), np.zeros((n_pairs, 2)), np.zeros((2 * n_pairs, 2 * n_pairs)),
-            np.zeros((n_pairs, 2)), np.zeros((n_pairs, 2)), np.zeros((n_wheels, N_TOTAL)),
+            newton_work(n_pairs, tables.kernel.surfaces), np.zeros((n_pairs, 2)),
+            np.zeros((2 * n_pairs, 2 * n_pairs)), np.zeros((n_pairs, 2)), np.zeros((n_pairs, 2)),
+            np.zeros((n_wheels, N_TOTAL)),
             np.zeros(n_wheels, np.int64), np.zeros(N_COUNTERS, np.int64),
         )  # fmt: skip
         self.state.omega_ref[:] = speed / tables.contacts[0].layout.nominal_radius

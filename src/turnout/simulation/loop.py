@@ -326,7 +326,7 @@ def evaluate_explicit(lk, st):
     nw = st.newton
     outside = evaluate_pairs(
         lk.contact, st.ids, st.xs, st.active, lk.sides, lk.constants[1], st.curvature,
-        st.pair_x, st.ws, st.rail0, st.cand, st.total, nw.g, nw.geo, nw.work,
+        st.pair_x, st.ws, st.rail0, st.cand, st.total, nw.g, nw.geo, nw.work, nw.kp,
     )  # fmt: skip
     st.forces[:] = nw.g
     wheel_totals(st)

@@ -20,6 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from turnout.contact.geometry import N_FIELDS
+from turnout.contact.kp_step import KPSurfaces, KPWork, kp_work
 from turnout.contact.sliced_contact import window_wheel_contact
 from turnout.contact.wheel_rail import N_RAIL, RAIL_DY, RAIL_DZ, T_RY, T_RZ
 
@@ -50,26 +51,28 @@ class NewtonWork(NamedTuple):
     residual: FloatArray
     geo: FloatArray
     work: FloatArray
+    kp: KPWork
 
 
-def newton_work(n_pairs: int) -> NewtonWork:
-    """Scratch for ``n_pairs`` pairs."""
+def newton_work(n_pairs: int, surfaces: KPSurfaces) -> NewtonWork:
+    """Scratch for ``n_pairs`` pairs on ``surfaces`` (the contact's, for its KP scratch)."""
     return NewtonWork(
         np.zeros((n_pairs, 2, 2)), np.zeros((2 * n_pairs, 2 * n_pairs)),
         np.zeros(n_pairs, np.int64), np.zeros(2, np.int64), np.zeros(2 * n_pairs),
         np.zeros(n_pairs, np.bool_), np.zeros(1), np.zeros((n_pairs, N_RAIL)),
         np.zeros((n_pairs, N_RAIL)), np.zeros(2 * n_pairs), np.zeros(2 * n_pairs),
         np.zeros(2 * n_pairs), np.zeros((2, N_FIELDS)), np.zeros((2, N_FIELDS)),
+        kp_work(surfaces),
     )  # fmt: skip
 
 
 @numba.njit(cache=True, nogil=True)
 def evaluate_pairs(
-    ck, ids, xs, active, sides, speed, curvature, x, ws, rail, cand, total, g, geo, work
+    ck, ids, xs, active, sides, speed, curvature, x, ws, rail, cand, total, g, geo, work, kw
 ):  # fmt: skip
     """Contact of every active pair (inactive: zero); rail forces (y, z per pair) into ``g``
     (2n,). ``ids``, ``xs`` (n, 2): each pair's slice window (:func:`~turnout.simulation.pairs.
-    pair_window`); ``geo``, ``work``: scratch of :func:`window_wheel_contact`. Returns the
+    pair_window`); ``geo``, ``work``, ``kw``: scratch of :func:`window_wheel_contact`. Returns the
     number of pairs whose pose fell outside the tables' grid."""
     grid = ck.grid
     outside = 0
@@ -82,8 +85,9 @@ def evaluate_pairs(
             continue
         status = window_wheel_contact(
             xs[i, 0], xs[i, 1], ck.store[ids[i, 0]], ck.store[ids[i, 1]], grid[0], grid[1],
-            grid[2], grid[3], ck.htab, ck.hdu, ck.ftab, ck.params, sides[i], speed, curvature[i],
-            x[i], ws[i], rail[i], cand[i], total[i], geo, work,
+            grid[2], grid[3], ck.htab, ck.hdu, ck.ftab, ck.params, ck.surfaces, ids[i, 0],
+            ids[i, 1], sides[i], speed, curvature[i], x[i], ws[i], rail[i], cand[i], total[i],
+            geo, work, kw,
         )  # fmt: skip
         if status & 1:
             outside += 1
@@ -126,7 +130,22 @@ def solve_pair_forces(
     rail[:] = rail0
     if not implicit:
         outside = evaluate_pairs(
-            ck, ids, xs, active, sides, speed, curvature, x, ws, rail, cand, total, g, geo, work
+            ck,
+            ids,
+            xs,
+            active,
+            sides,
+            speed,
+            curvature,
+            x,
+            ws,
+            rail,
+            cand,
+            total,
+            g,
+            geo,
+            work,
+            nw.kp,
         )
         forces[:] = g
         return 0, outside
@@ -163,7 +182,22 @@ def solve_pair_forces(
         iterations += 1
         _displace(rail0, compliance, forces, chosen, m, rail)
         outside = evaluate_pairs(
-            ck, ids, xs, active, sides, speed, curvature, x, ws, rail, cand, total, g, geo, work
+            ck,
+            ids,
+            xs,
+            active,
+            sides,
+            speed,
+            curvature,
+            x,
+            ws,
+            rail,
+            cand,
+            total,
+            g,
+            geo,
+            work,
+            nw.kp,
         )
         largest = 0.0
         for a in range(m):
@@ -204,7 +238,7 @@ def _refresh(
     _displace(rail0, compliance, forces, chosen, m, rail)
     evaluate_pairs(
         ck, ids, xs, active, sides, speed, curvature, x, ws, rail, cand, total, g, nw.geo,
-        nw.work,
+        nw.work, nw.kp,
     )  # fmt: skip
     for column, axis in ((0, RAIL_DY), (1, RAIL_DZ)):
         shifted[:] = rail
@@ -212,7 +246,7 @@ def _refresh(
             shifted[chosen[a], axis] += STEP_M
         evaluate_pairs(
             ck, ids, xs, active, sides, speed, curvature, x, ws, shifted, cand, total, probe,
-            nw.geo, nw.work,
+            nw.geo, nw.work, nw.kp,
         )  # fmt: skip
         for a in range(m):
             i = chosen[a]

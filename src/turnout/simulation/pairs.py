@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from turnout.contact.hertz import hertz_table
+from turnout.contact.kp_step import KPSurfaces, kp_surfaces, set_rail
 from turnout.contact.model import Material, tangential_data
 from turnout.contact.profiles import Profile
 from turnout.contact.sliced_contact import SlicedContact
@@ -36,7 +37,9 @@ class ContactKernel(NamedTuple):
     N_FIELDS); body b's slices are ``slice_x`` [body_start[b] : body_start[b + 1]] with their
     tables ``table_id`` there (−1: not built yet); ``grid`` = (dy0, ddy, phi0, dphi); the Hertz
     table, the FASTSIM table's data and the contact's ``params``
-    (:mod:`turnout.contact.wheel_rail`)."""
+    (:mod:`turnout.contact.wheel_rail`); the rail slices' sampled surfaces (rows as the
+    tables', filled with them) for the Kik–Piotrowski normal contact (one empty row with
+    Hertz)."""
 
     store: FloatArray
     slice_x: FloatArray
@@ -47,6 +50,7 @@ class ContactKernel(NamedTuple):
     hdu: float
     ftab: FloatArray
     params: FloatArray
+    surfaces: KPSurfaces
 
 
 class ContactTables:
@@ -87,12 +91,20 @@ class ContactTables:
         first = self.contacts[0].table(0)
         # one row per slice: np.empty leaves the rows of unbuilt tables uncommitted
         self.store = np.empty((self.slice_x.size, *first.data.shape))
+        c0 = self.contacts[0]
+        self.surfaces = (
+            kp_surfaces(
+                c0.wheel, c0.split, self.slice_x.size, max(c.samples() for c in self.contacts)
+            )
+            if material.normal != "hertz"
+            else kp_surfaces(c0.wheel, c0.split, 1, 1)
+        )
         self._store_table(0, 0)
         htab, hdu = hertz_table()
         self._kernel = ContactKernel(
             self.store, self.slice_x, self.body_start, self.table_id,
             np.array([first.dy0, first.ddy, first.phi0, first.dphi]), htab, float(hdu),
-            tangential_data(material), self.contacts[0].params,
+            tangential_data(material), self.contacts[0].params, self.surfaces,
         )  # fmt: skip
 
     @property
@@ -116,7 +128,10 @@ class ContactTables:
 
     def _store_table(self, body: int, i: int) -> None:
         row = int(self.body_start[body]) + i
-        self.store[row] = self.contacts[body].table(i).data
+        contact = self.contacts[body]
+        self.store[row] = contact.table(i).data
+        if contact.material.normal != "hertz":
+            set_rail(self.surfaces, row, contact.sampled_rail(i))
         self.table_id[row] = row
         self.contacts[body]._tables.pop(i, None)  # the store holds it now
 

@@ -168,7 +168,10 @@ def _contact_tables(
             if used.any():
                 lo, hi = min(lo, float(offsets[used].min())), max(hi, float(offsets[used].max()))
     material = Material(
-        friction=case.friction, tangential=case.tangential, traction_bound=case.traction_bound
+        friction=case.friction,
+        tangential=case.tangential,
+        traction_bound=case.traction_bound,
+        normal=case.normal,
     )
     if all(len(rails.slices(name)) == 1 for name in rails.names):
         return ContactTables(
