@@ -22,9 +22,10 @@ shift) separation within 5 nm; wing_rail (1 mm lateral shift per slice) within 1
 slices — there, slices closer together than the handover length are needed.
 
 Compiled use. :meth:`SlicedContact.kernel_args` gives (positions, data, dy0, ddy, phi0, dphi,
-htab, hdu, ftab, params) with ``data`` (n_slices, n_phi, n_dy, 2, N_FIELDS);
+htab, hdu, ftab, params, surfaces) with ``data`` (n_slices, n_phi, n_dy, 2, N_FIELDS) and the
+slices' sampled surfaces for the Kik–Piotrowski normal contact (:mod:`~turnout.contact.kp_step`);
 :func:`sliced_wheel_contact` takes them, then (side, speed, curvature, x, ws, rail, cand, total,
-geo, work) and fills ``cand`` (2, N_CAND) and ``total`` (N_TOTAL) exactly as
+geo, work, kw) and fills ``cand`` (2, N_CAND) and ``total`` (N_TOTAL) exactly as
 :func:`~turnout.contact.wheel_rail.wheel_contact`, whose physics
 (:func:`~turnout.contact.wheel_rail.contact_forces`) it applies to the blended geometry.
 Status: bit 1 (value 1) the pose was outside the tables' (Δy, φ) grid, bit 2 (value 2) x was
