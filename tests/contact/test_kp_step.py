@@ -151,3 +151,22 @@ def test_a_coupled_kp_run_carries_the_weight() -> None:
     assert total["kik-piotrowski"] == pytest.approx(total["hertz"], rel=1e-3)
     dq = results["kik-piotrowski"] - results["hertz"]
     assert math.sqrt(np.mean(dq**2)) < 0.02 * weight / 8
+
+
+def test_kp_and_hertz_see_the_same_first_touch_on_the_nose(wheel_profile: Profile) -> None:
+    # the 1:15's crossing nose, widening 10 mm between slices: the aligned blend of the two
+    # slices' separations puts the KP's deepest point where the tables' blend puts the Hertz
+    # candidate (heights blended at fixed η put it up to 326 µm off); sweep along the nose
+    from turnout.contact.sc_slices import sc_slices
+    from turnout.design.turnout import TurnoutDesign
+
+    nose = RailSlices.from_pairs(sc_slices(TurnoutDesign())["crossing_rail"], "crossing_rail")
+    hertz = SlicedContact(wheel_profile, nose)
+    kp = SlicedContact(wheel_profile, nose, material=KP)
+    for x in np.linspace(46.95, 47.55, 13):
+        ws = _state(hertz, 50e-6, x=float(x))
+        cand_h, _ = hertz.evaluate(1, float(x), ws, speed=44.4)
+        cand_k, _ = kp.evaluate(1, float(x), ws, speed=44.4)
+        assert 0.9 * 50e-6 < cand_h[0, C_DELTA] <= 50e-6  # normal: the vertical × cos γ
+        assert cand_k[0, C_DELTA] == pytest.approx(cand_h[0, C_DELTA], abs=2e-6)
+        assert cand_k[0, C_N] > 0.5 * cand_h[0, C_N]

@@ -8,12 +8,21 @@ a conformal contact gets the width the profiles give it, not the Hertz formula's
 
 Per wheel and rail body, at the pose (Δy, φ) and the wheel's track position x:
 
-* The separation d(η_w) is evaluated at every ``stride``-th wheel sample (0.2 mm at the default
-  0.05 mm sampling) in a window ±``half_window`` (20 mm) about the slot's table candidate, cut
-  at the tread/flange split so that each slot sees its own side of the wheel; on a sliced rail
-  it is blended between the two slices around x with the tables' weight (linear in the rail's
-  height under each wheel point, as :mod:`turnout.contact.sliced_contact` explains; where one
-  slice has no rail under a point, the other's is used).
+* The separation d(η_w) is evaluated every ``stride`` wheel samples (0.2 mm at the default
+  0.05 mm sampling) on a grid through the slot's table candidate (its deepest point exactly;
+  the samples move continuously with the pose), in a window ±``half_window`` (20 mm) about it,
+  cut at the tread/flange split so that each slot sees its own side of the wheel.
+* On a sliced rail, between slices a and b (weight w of b), the two slices' separations are
+  blended *aligned at their own candidates*: with Δ = η_w,b − η_w,a the candidates' wheel
+  positions, d(η_w) = (1 − w)·d_a(η_w − w·Δ) + w·d_b(η_w + (1 − w)·Δ). Its valley then moves
+  from one slice's contact point to the other's with the depth (1 − w)·d_a,min + w·d_b,min,
+  exactly as the tables' blend of the candidates (:mod:`turnout.contact.sliced_contact`), so
+  the KP and the Hertz contact see the same first touch. Why not the rail heights blended at
+  fixed η (``RailSlices.profile_at``'s "lateral" rule): a crossing nose widens by 10 mm between
+  two of our slices, and heights blended at fixed η smear its corners — the first touch of the
+  centred wheel on the nose comes up to 326 µm off the design's (the aligned blend: 64 µm,
+  the tables' own error; measured on the 1:15's nose, 46.95–47.6 m). A slot valid in one slice
+  only takes that slice's separation and, as a Hertz candidate, a share of the load.
 * The window is turned to the candidate's contact angle γ0 (the table's, the yaw's Δγ
   included): the normal gap is the vertical one times cos γ0, the distance along the surface
   the lateral one over cos γ0, the wheel's longitudinal radius r/cos γ0 — first order in the
@@ -45,6 +54,7 @@ from turnout.contact.geometry import (
     CURV_RAIL,
     CURV_WHEEL,
     GAMMA,
+    N_FIELDS,
     SEP,
     VALID,
     Y_WHEEL,
@@ -104,6 +114,7 @@ class KPWork(NamedTuple):
     xl: FloatArray
     kp: FloatArray
     patches: FloatArray
+    geo_a: FloatArray
 
 
 def kp_surfaces(
@@ -143,7 +154,7 @@ def kp_work(surfaces: KPSurfaces) -> KPWork:
     n = int(2.0 * surfaces.half_window / (surfaces.wheel_h * surfaces.stride)) + 3
     return KPWork(
         np.zeros(n), np.zeros(n), np.zeros(n), np.zeros((MAX_PATCHES, N_KP)),
-        np.zeros((2, MAX_PATCHES, N_PATCH)),
+        np.zeros((2, MAX_PATCHES, N_PATCH)), np.zeros((2, N_FIELDS)),
     )  # fmt: skip
 
 
@@ -160,25 +171,30 @@ def _rail_at(z, n, y0, inv_h, eta):
 
 
 @numba.njit(cache=True, nogil=True)
-def _blend(za, na, y0a, zb, nb, y0b, inv_h, w, eta):
-    """The rail's height (or slope) at η between two slices, weight ``w`` of the second."""
-    va = _rail_at(za, na, y0a, inv_h, eta)
-    if w <= 0.0:
+def _wheel_at(wz, y0, inv_h, yw):
+    """The wheel's height at η_w (linear, clamped to the profile's ends)."""
+    t = min(max((yw - y0) * inv_h, 0.0), wz.size - 1.0)
+    i = min(int(t), wz.size - 2)
+    return wz[i] + (t - i) * (wz[i + 1] - wz[i])
+
+
+@numba.njit(cache=True, nogil=True)
+def _mix(va, vb, w):
+    """(1 − w)·va + w·vb, the one that exists where the other is NaN (or inf: no rail)."""
+    if w <= 0.0 or not math.isfinite(vb):
         return va
-    vb = _rail_at(zb, nb, y0b, inv_h, eta)
-    if math.isnan(va):
+    if w >= 1.0 or not math.isfinite(va):
         return vb
-    if math.isnan(vb):
-        return va
     return (1.0 - w) * va + w * vb
 
 
 @numba.njit(cache=True, nogil=True)
-def kp_patches(geo, dz, dy, phi, yaw, r0, estar, curv_floor, sf, ia, ib, w, kw):
+def kp_patches(geo, geo_a, geo_b, dz, dy, phi, yaw, r0, estar, curv_floor, sf, ia, ib, w, kw):
     """The KP patches of both candidate slots of one pose into ``kw.patches`` (2, MAX_PATCHES,
-    N_PATCH) (rows with PATCH_VALID 0 absent); ``geo`` (2, N_FIELDS): the table's candidates;
-    ``dz`` [m] the wheel's vertical position, (``dy`` [m], ``phi`` [rad]) its pose; ``yaw`` ψ
-    [rad]; ``r0`` nominal radius [m]; ``estar`` E* [Pa]; ``curv_floor`` as in
+    N_PATCH) (rows with PATCH_VALID 0 absent); ``geo`` (2, N_FIELDS): the blended candidates,
+    ``geo_a``, ``geo_b`` each slice's own (``geo_b`` read only if ``w`` > 0); ``dz`` [m] the
+    wheel's vertical position, (``dy`` [m], ``phi`` [rad]) its pose; ``yaw`` ψ [rad]; ``r0``
+    nominal radius [m]; ``estar`` E* [Pa]; ``curv_floor`` as in
     :func:`~turnout.contact.wheel_rail.contact_forces`; ``sf`` :class:`KPSurfaces`; ``ia``,
     ``ib`` the two slices' rows in it and ``w`` the weight of ``ib`` (module doc)."""
     patches = kw.patches
@@ -189,6 +205,7 @@ def kp_patches(geo, dz, dy, phi, yaw, r0, estar, curv_floor, sf, ia, ib, w, kw):
     c, s = math.cos(phi), math.sin(phi)
     wz = sf.wheel_z
     step = sf.wheel_h * sf.stride
+    inv_wh = 1.0 / sf.wheel_h
     za, sa, na, y0a = sf.rail_z[ia], sf.rail_slope[ia], sf.rail_n[ia], sf.rail_y0[ia]
     zb, sb, nb, y0b = sf.rail_z[ib], sf.rail_slope[ib], sf.rail_n[ib], sf.rail_y0[ib]
     nmax = kw.values.size
@@ -203,6 +220,16 @@ def kp_patches(geo, dz, dy, phi, yaw, r0, estar, curv_floor, sf, ia, ib, w, kw):
         )  # fmt: skip
         if dz - geo[k, SEP] - d_sep <= 0.0:
             continue  # the slot's deepest valley (the table's) is not touched: nothing is
+        # the two slices' separations aligned at their own candidates (module doc): slice a
+        # is read at η_w − w·Δ, slice b at η_w + (1 − w)·Δ; a slot valid in one slice only
+        # is that slice's
+        wk, shift = 0.0, 0.0
+        if w > 0.0:
+            valid_a, valid_b = geo_a[k, VALID] > 0.0, geo_b[k, VALID] > 0.0
+            if valid_a and valid_b:
+                wk, shift = w, geo_b[k, Y_WHEEL] - geo_a[k, Y_WHEEL]
+            elif valid_b:
+                wk = 1.0
         cos0 = math.cos(geo[k, GAMMA] + d_gamma)
         # the window on the wheel grid, on this slot's side of the split
         lo = geo[k, Y_WHEEL] - sf.half_window
@@ -211,18 +238,33 @@ def kp_patches(geo, dz, dy, phi, yaw, r0, estar, curv_floor, sf, ia, ib, w, kw):
             lo = max(lo, sf.split)
         else:
             hi = min(hi, sf.split)
-        # on the wheel's fixed strided grid, so that the samples do not change with the window
-        j0 = max(0, math.ceil((lo - sf.wheel_y0) / step) * sf.stride)
-        j1 = min(wz.size - 1, int((hi - sf.wheel_y0) / sf.wheel_h))
-        n = min((j1 - j0) // sf.stride + 1, nmax)
+        # a grid through the candidate itself: the deepest sample is the tables' first touch
+        # (a nose's ridge is a kink of the separation, which a fixed grid would miss by up to
+        # its slope × half a step), and the samples move continuously with the pose
+        centre = geo[k, Y_WHEEL]
+        lo = max(lo, sf.wheel_y0)
+        hi = min(hi, sf.wheel_y0 + (wz.size - 1) * sf.wheel_h)
+        first = centre - math.floor((centre - lo) / step) * step
+        n = min(int((hi - first) / step) + 1, nmax)
         if n < 3:
             continue
         vmin = math.inf
         for i in range(n):
-            j = j0 + i * sf.stride
-            yw = sf.wheel_y0 + j * sf.wheel_h
-            zr = _blend(za, na, y0a, zb, nb, y0b, inv_h, w, dy + c * yw - s * wz[j])
-            v = math.inf if math.isnan(zr) else zr - (s * yw + c * wz[j])
+            yw = first + i * step
+            va = vb = math.inf
+            if wk < 1.0:
+                ya = yw - wk * shift
+                zw = _wheel_at(wz, sf.wheel_y0, inv_wh, ya)
+                zr = _rail_at(za, na, y0a, inv_h, dy + c * ya - s * zw)
+                if not math.isnan(zr):
+                    va = zr - (s * ya + c * zw)
+            if wk > 0.0:
+                yb = yw + (1.0 - wk) * shift
+                zw = _wheel_at(wz, sf.wheel_y0, inv_wh, yb)
+                zr = _rail_at(zb, nb, y0b, inv_h, dy + c * yb - s * zw)
+                if not math.isnan(zr):
+                    vb = zr - (s * yb + c * zw)
+            v = _mix(va, vb, wk)
             kw.values[i] = v
             vmin = min(vmin, v)
         approach = dz - vmin - d_sep
@@ -242,25 +284,23 @@ def kp_patches(geo, dz, dy, phi, yaw, r0, estar, curv_floor, sf, ia, ib, w, kw):
             if row[KP_VALID] <= 0.0:
                 continue
             out = patches[k, p]
-            # the load centroid back on the wheel grid, then on the rail
-            t = row[KP_YC] / h
-            ti = min(max(int(t), 0), n - 2)
-            f = t - ti
-            j = j0 + ti * sf.stride
-            jn = min(j + sf.stride, wz.size - 1)
-            zw = wz[j] + f * (wz[jn] - wz[j])
-            yw = sf.wheel_y0 + (j + f * sf.stride) * sf.wheel_h
-            eta = dy + c * yw - s * zw
+            # the load centroid back on the wheel, then on each slice's rail
+            yw = first + row[KP_YC] / h * step
+            ya, yb = yw - wk * shift, yw + (1.0 - wk) * shift
+            zwa = _wheel_at(wz, sf.wheel_y0, inv_wh, ya)
+            zwb = _wheel_at(wz, sf.wheel_y0, inv_wh, yb)
+            eta_a, eta_b = dy + c * ya - s * zwa, dy + c * yb - s * zwb
+            za_c, zb_c = _rail_at(za, na, y0a, inv_h, eta_a), _rail_at(zb, nb, y0b, inv_h, eta_b)
+            sa_c, sb_c = _rail_at(sa, na, y0a, inv_h, eta_a), _rail_at(sb, nb, y0b, inv_h, eta_b)
             out[PATCH_N] = row[KP_N]
             out[PATCH_A] = row[KP_A]
             out[PATCH_B] = row[KP_B]
             out[PATCH_DELTA] = row[KP_APPROACH]
-            out[PATCH_YW] = yw
-            out[PATCH_YR] = eta
-            out[PATCH_ZW] = zw
-            out[PATCH_ZR] = _blend(za, na, y0a, zb, nb, y0b, inv_h, w, eta)
-            slope = _blend(sa, na, y0a, sb, nb, y0b, inv_h, w, eta)
-            out[PATCH_GAMMA] = -math.atan(slope)
+            out[PATCH_YW] = (1.0 - wk) * ya + wk * yb
+            out[PATCH_ZW] = (1.0 - wk) * zwa + wk * zwb
+            out[PATCH_YR] = (1.0 - wk) * eta_a + wk * eta_b
+            out[PATCH_ZR] = _mix(za_c, zb_c, wk)
+            out[PATCH_GAMMA] = -math.atan(_mix(sa_c, sb_c, wk))
             out[PATCH_VALID] = 1.0
 
 

@@ -180,9 +180,11 @@ def window_wheel_contact(
     )  # fmt: skip
     status = window_lookup(x_a, x_b, data_a, data_b, dy0, ddy, phi0, dphi, x, dy, phi, geo, work)
     if params[P_NORMAL] == NORMAL_KP:
+        # each slice's own candidates: slice b's are in ``work`` wherever w > 0
         w = 0.0 if x_b <= x_a else min(max((x - x_a) / (x_b - x_a), 0.0), 1.0)
+        table_lookup(data_a, dy0, ddy, phi0, dphi, dy, phi, kw.geo_a)
         kp_patches(
-            geo, dz, dy, phi, ws[WS_PSI], params[P_R0], params[P_ESTAR],
+            geo, kw.geo_a, work, dz, dy, phi, ws[WS_PSI], params[P_R0], params[P_ESTAR],
             CONFORMAL / params[P_R0], surfaces, ia, ib, w, kw,
         )  # fmt: skip
     contact_forces(

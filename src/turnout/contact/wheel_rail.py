@@ -206,10 +206,15 @@ def contact_forces(
                     row[PATCH_GAMMA], math.tan(row[PATCH_GAMMA]), d_gamma, row[PATCH_YR] + d_eta,
                     row[PATCH_ZR] + d_zeta, side, params, ws, rail,
                 )  # fmt: skip
+                load, a, b = row[PATCH_N], row[PATCH_A], row[PATCH_B]
+                if weight < 1.0:  # a slot in one slice only: a share, as a Hertz candidate's
+                    load *= weight
+                    shrink = weight ** (1.0 / 3.0)
+                    a *= shrink
+                    b *= shrink
                 _patch_forces(
-                    frame, r0 + row[PATCH_ZW] + d_radius, row[PATCH_N], row[PATCH_A],
-                    row[PATCH_B], row[PATCH_DELTA], first, ftab, params, side, speed, curvature,
-                    ws, rail, cand[k], total,
+                    frame, r0 + row[PATCH_ZW] + d_radius, load, a, b, row[PATCH_DELTA], first,
+                    ftab, params, side, speed, curvature, ws, rail, cand[k], total,
                 )  # fmt: skip
                 first = False
             continue
