@@ -37,7 +37,7 @@ import math
 import numba
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def polach(xi_x, xi_y, spin, load, a, b, mu, shear_modulus, c11, c22, c23):
     """(Fx, Fy) [N] on the wheel for creepages ξx, ξy [-], spin [1/m], normal load [N] >= 0,
     semi-axes a (rolling direction), b [m], friction μ, shear modulus G [Pa], Kalker's C11, C22,

@@ -36,7 +36,7 @@ import math
 import numba
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def contact_lead(side, roll, yaw, arm_y, arm_z, cos_gamma, sin_gamma):
     """x [m] of the contact point from the wheelset centre (positive ahead) under the yaw.
 
@@ -50,7 +50,7 @@ def contact_lead(side, roll, yaw, arm_y, arm_z, cos_gamma, sin_gamma):
     return yaw * (side * arm_z * s - arm_y * c) / (c - side * roll * s)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def wheel_creepages(
     side,
     speed,

@@ -97,7 +97,7 @@ def fastsim_normalised(ux, uy, uphi, a_over_b, bound, n_strips, n_cells):
     )
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _build(data, log_ab0, dlog_ab, bound, n_strips, n_cells):
     n_ab, n_s, n_theta, n_psi = data.shape[0], data.shape[1], data.shape[2], data.shape[3]
     dpsi = 0.5 * math.pi / (n_psi - 1)

@@ -83,7 +83,7 @@ N_FIELDS = 9
 FIELDS = ("sep", "y_rail", "y_wheel", "gamma", "z_wheel", "curv_wheel", "curv_rail", "z_rail")
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _interp(values, y0, h, y):
     """Linear interpolation of a uniform grid; NaN outside it."""
     t = (y - y0) / h
@@ -118,7 +118,7 @@ def separation_kernel(wz, wy0, wh, rz, ry0, rh, dy, phi, work):
     return j0, j1
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def candidates_kernel(wz, wcurv, wy0, wh, rz, rslope, rcurv, ry0, rh, dy, phi, split, out, work):
     """Fill ``out`` (2, N_FIELDS) with the two contact candidates of the pose (dy, phi).
 

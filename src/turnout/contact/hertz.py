@@ -75,7 +75,7 @@ def hertz_table() -> tuple[np.ndarray, float]:
     return table, du
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _coefficients(table, du, A, B):
     """(A', k', α, K, major_along_x) with B'/A' clamped to RATIO_MAX."""
     a_small = max(min(A, B), max(A, B) / RATIO_MAX)
@@ -88,14 +88,14 @@ def _coefficients(table, du, A, B):
     return a_small, kp, alpha, kk, A <= B
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def hertz_constant(table, du, A, B, estar):
     """C_h [N/m^1.5] in N = C_h δ^{3/2}, δ the normal approach; curvature sums A, B [1/m] > 0."""
     a_small, _, alpha, kk, _ = _coefficients(table, du, A, B)
     return 2.0 * math.pi / 3.0 * estar * math.sqrt(alpha / a_small) / kk**1.5
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def hertz_contact(table, du, A, B, estar, delta):
     """(N [N], a [m] along x, b [m] along y) at the normal approach δ [m] > 0.
 
@@ -109,7 +109,7 @@ def hertz_contact(table, du, A, B, estar, delta):
     return load, kp * major, major
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def hertz_patch(table, du, A, B, estar, load):
     """(a [m] along x, b [m] along y, δ [m], p0 [Pa]) of the patch carrying ``load`` N > 0."""
     a_small, kp, alpha, kk, major_x = _coefficients(table, du, A, B)

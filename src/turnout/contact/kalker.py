@@ -53,7 +53,7 @@ TABLE = np.stack((_A_LESS_B, _B_LESS_A))
 TABLE.flags.writeable = False
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _in_nu(c0, c1, c2, nu):
     """Parabola through (0, 1/c0), (0.25, 1/c1), (0.5, 1/c2) evaluated at ν, inverted."""
     inv = (
@@ -64,7 +64,7 @@ def _in_nu(c0, c1, c2, nu):
     return 1.0 / inv
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _asymptotes(case, g, nu):
     """Kalker's g → 0 asymptotes of (C11, C22, C23); case 0: a ≪ b, case 1: b ≪ a."""
     if case == 0:
@@ -80,7 +80,7 @@ def _asymptotes(case, g, nu):
     return c11, c22, c23
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _interpolated(case, i, f, c, nu):
     """Coefficient c (0: C11, 1: C22, 2: C23) between rows i and i + 1 (weight f) at ν."""
     lo = TABLE[case, i]
@@ -94,7 +94,7 @@ def _interpolated(case, i, f, c, nu):
     )
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def kalker_coefficients(a_over_b, nu):
     """(C11, C22, C23) [-] for the semi-axis ratio a/b (a along rolling) and Poisson's ratio ν."""
     case = 0 if a_over_b <= 1.0 else 1
@@ -153,7 +153,7 @@ _C33 = np.array(
 _C33.flags.writeable = False
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def kalker_c33(a_over_b, nu):
     """Kalker's spin-moment coefficient C33 [-] (Mz = −G (ab)² C33 φ at small spin), interpolated
     as :func:`kalker_coefficients` (linearly in g = min(a/b, b/a), 1/C by a parabola in ν).

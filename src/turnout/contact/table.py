@@ -31,7 +31,7 @@ from turnout.errors import InputError
 from turnout.validation import require_positive, require_positive_int
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _build(w, r, wy0, wh, ry0, rh, dy0, ddy, n_dy, phi0, dphi, n_phi, split, data):
     work = np.empty(w.shape[1])
     out = np.empty((2, N_FIELDS))
@@ -46,7 +46,7 @@ def _build(w, r, wy0, wh, ry0, rh, dy0, ddy, n_dy, phi0, dphi, n_phi, split, dat
                     data[p, i, k, f] = out[k, f]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def table_lookup(data, dy0, ddy, phi0, dphi, dy, phi, out):
     """Interpolate the table ``data`` (n_phi, n_dy, 2, N_FIELDS) at (dy [m], phi [rad]).
 

@@ -115,7 +115,7 @@ N_TOTAL = 12
 CONFORMAL = 0.05
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def wheel_contact(
     data,
     dy0,
@@ -333,7 +333,7 @@ def _patch_forces(
     total[T_Q] += -f_zeta
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def wheels_contact(
     data, dy0, ddy, phi0, dphi, htab, hdu, ftab, params, sides, speed, curvature, ws, rail, cand,
     total,

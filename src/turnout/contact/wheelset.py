@@ -69,7 +69,7 @@ def gauge_point(rail: Profile, depth: float = 0.014) -> float:
     return float(y_side[i - 1] + f * (y_side[i] - y_side[i - 1]))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def pose_kernel(
     side, y_ws, z_ws, phi_ws, yaw_ws, wheel_offset, radius, rail_offset, rdy, rdz, rphi
 ):  # fmt: skip
