@@ -7,7 +7,8 @@ one measured in the same run, and the cost of the vehicle, the contact and the l
 (a) Vehicle, contact and the loop: the same run on a rigid track (a kernel that answers zero
     displacement and zero compliance, registered here through the track contract), µs per
     step — what the compiled step costs besides the track formulation (issue target ≤ 30 µs
-    with tabulated FASTSIM), with each tangential contact model, alternating.
+    with tabulated FASTSIM and Hertz), with each tangential contact model and FASTSIM with
+    the Kik–Piotrowski normal contact, alternating.
 (b) Each formulation coupled on ``cases/through-160.toml``'s turnout (47 m front extension, two
     rail bodies per wheel where the route has them, dt = 1e-5 s), the leading axle from
     ``--start-m`` over ``--distance-m`` (default 40 → 45 m: the crossing panel, the wheels on
@@ -108,11 +109,14 @@ class RigidTrack(TrackFormulation):
         return RigidKernel(np.zeros(1))
 
 
-def loop_cost_us(start_m: float, distance_m: float, tangential: str = "fastsim") -> float:
-    """µs per step of the coupled step on a rigid track, with the ``tangential`` contact."""
+def loop_cost_us(
+    start_m: float, distance_m: float, tangential: str = "fastsim", normal: str = "hertz"
+) -> float:
+    """µs per step of the coupled step on a rigid track, with the ``tangential`` and
+    ``normal`` contact models."""
     case = replace(
         turnout.load_case(CASE), start_m=start_m, distance_m=distance_m, every=100,
-        tangential=tangential,
+        tangential=tangential, normal=normal,
     )  # fmt: skip
     Runner(build_simulation(replace(case, distance_m=0.01), track=RigidTrack(case.dt_s))).run()
     record = Runner(build_simulation(case, track=RigidTrack(case.dt_s))).run()
@@ -210,13 +214,15 @@ def main() -> None:
     finally:
         if baseline is not None:
             baseline.close()
-    for tangential in ("polach", "fastsim", "polach", "fastsim"):  # alternating: same machine
+    models = [("polach", "hertz"), ("fastsim", "hertz"), ("fastsim", "kik-piotrowski")]
+    for tangential, normal in models * 2:  # alternating: the same machine for each
         t0 = time.perf_counter()
-        us = loop_cost_us(start, distance, tangential)
-        figures[f"vehicle_contact_loop_us_per_step_{tangential}"] = us
+        us = loop_cost_us(start, distance, tangential, normal)
+        figures[f"vehicle_contact_loop_us_per_step_{tangential}_{normal}"] = us
         print(
-            f"vehicle + contact ({tangential}) + loop (rigid track): {us:.1f} µs per step = "
-            f"{us * 0.1:.2f} CPU s/s (target ≤ 30 µs; {time.perf_counter() - t0:.0f} s)"
+            f"vehicle + contact ({tangential}, {normal}) + loop (rigid track): {us:.1f} µs per "
+            f"step = {us * 0.1:.2f} CPU s/s (target ≤ 30 µs with Hertz; "
+            f"{time.perf_counter() - t0:.0f} s)"
         )
     if args.json is not None:
         args.json.write_text(json.dumps(figures, indent=1))
