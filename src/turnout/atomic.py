@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import errno
 import os
 import re
+import shutil
 import uuid
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -12,29 +14,57 @@ from typing import Any
 
 import numpy as np
 
-from turnout.errors import InputError
+from turnout.errors import DiskFullError, InputError
+
+NO_SPACE = frozenset({errno.ENOSPC, getattr(errno, "EDQUOT", errno.ENOSPC)})
+"""The errnos of a full disk (or a full quota)."""
 
 
 @contextmanager
-def atomic_output(path: str | Path) -> Iterator[Path]:
+def atomic_output(path: str | Path, size: int | None = None) -> Iterator[Path]:
     """Yield a temporary path beside ``path``; move it onto ``path`` only if the block succeeds.
 
     The temporary file lives in the target's folder so that ``os.replace`` is an atomic rename
     on the same file system. On any exception, KeyboardInterrupt included, the temporary file
     is removed; those a killed process left for the same target (``.NAME.PID.*.tmp`` of a PID
-    that no longer runs) are swept first.
+    that no longer runs) are swept first. ``size`` [bytes], the expected size, where known: a
+    disk with less free is refused before anything is written. A full disk is a
+    :class:`~turnout.errors.DiskFullError` naming ``path`` (not the temporary).
     """
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
     sweep_stale(target)
+    if size is not None:
+        require_space(target, size)
     # a name of our own rather than mkstemp: mkstemp's 0600 mode would stick to the result
     temporary = target.with_name(f".{target.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
     try:
         yield temporary
         os.replace(temporary, target)
-    except BaseException:
+    except BaseException as error:
         temporary.unlink(missing_ok=True)
+        if isinstance(error, OSError) and not isinstance(error, DiskFullError):
+            if error.errno in NO_SPACE:
+                raise DiskFullError(target, size, free_bytes(target.parent)) from error
         raise
+
+
+def free_bytes(folder: str | Path) -> int | None:
+    """Bytes free for this user on the file system of ``folder`` (or of its nearest existing
+    parent); None where that cannot be told."""
+    try:
+        return shutil.disk_usage(_nearest_existing(Path(folder))).free
+    except OSError:
+        return None
+
+
+def require_space(path: str | Path, size: int) -> None:
+    """A :class:`~turnout.errors.DiskFullError` if the disk of ``path`` has less than ``size``
+    bytes free: checked before writing, because h5py meeting a full disk halfway through a
+    file crashes the interpreter (HDF5 flushes again while its objects are freed)."""
+    free = free_bytes(Path(path).parent)
+    if free is not None and free < size:
+        raise DiskFullError(path, size, free)
 
 
 TEMPORARY = re.compile(r"^\..+\.(?P<pid>\d+)\.[0-9a-f]{8}\.tmp$")

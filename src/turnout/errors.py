@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import errno
 from pathlib import Path
 from typing import Any
 
@@ -33,3 +34,30 @@ class DeckError(InputError):
         self.parameter = str(path)
         self.value = line
         self.allowed = problem
+
+
+class DiskFullError(TurnoutError, OSError):
+    """A file could not be written for want of space (ENOSPC, or a quota: EDQUOT).
+
+    The message names the file and, where known, the space it needs and the space free; as an
+    OSError it is caught where any failed write is."""
+
+    def __init__(self, path: str | Path, needed: int | None = None, free: int | None = None):
+        self.path = Path(path)
+        self.needed = needed
+        self.free = free
+        space = "" if needed is None else f" (it needs ~{_megabytes(needed)}"
+        if free is not None:
+            space += f", {_megabytes(free)} free)" if space else f" ({_megabytes(free)} free)"
+        elif space:
+            space += ")"
+        super().__init__(errno.ENOSPC, f"{path}: no space left on the disk{space}")
+
+    def __str__(self) -> str:
+        return str(self.strerror)
+
+
+def _megabytes(n: int) -> str:
+    if n < 1e6:
+        return f"{n / 1e3:.0f} kB"
+    return f"{n / 1e6:.1f} MB" if n < 1e10 else f"{n / 1e9:.1f} GB"

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import io
 import subprocess
 from pathlib import Path
 from types import SimpleNamespace
+from typing import Any
 
 import numpy as np
 import pytest
@@ -88,8 +90,12 @@ def test_netcdf_attribute_conversion(value: object, expected: object) -> None:
 
 
 def _failing_writer(error: BaseException):
-    def to_netcdf(self: xr.Dataset, path: Path, *args: object, **kwargs: object) -> None:
-        Path(path).write_bytes(b"\x89HDF half a file")  # the writer gets part way, then fails
+    def to_netcdf(self: xr.Dataset, path: Any, *args: object, **kwargs: object) -> None:
+        half = b"\x89HDF half a file"  # the writer gets part way, then fails
+        if isinstance(path, io.IOBase):  # encoded in memory first (a full disk: test_disk_full)
+            path.write(half)
+        else:
+            Path(path).write_bytes(half)
         raise error
 
     return to_netcdf

@@ -8,6 +8,7 @@ complex type, so complex receptances are stored as ``receptance_real`` and ``rec
 from __future__ import annotations
 
 import datetime as _dt
+import io
 import json
 import subprocess
 from collections.abc import Mapping
@@ -26,6 +27,14 @@ from turnout.atomic import atomic_output
 from turnout.track.moving_load import MovingLoadRun
 
 ENGINE: Final = "h5netcdf"
+
+IN_MEMORY_BYTES: Final = 1 << 30
+"""A dataset up to this size [bytes] is encoded in memory and written with one plain write: a
+full disk is then an ordinary OSError, whereas HDF5 meeting it halfway through a file prints
+pages of tracebacks and crashes the interpreter while h5py frees its objects (measured:
+segmentation fault, 3 of 3 tries). A larger one is written by HDF5 directly, after the check
+of the free space."""
+_OVERHEAD_BYTES: Final = 1 << 20  # HDF5's metadata and attributes (~30 kB on a 73 MB run)
 
 
 class HasFrequencies(Protocol):
@@ -85,7 +94,9 @@ def netcdf_attribute(value: Any) -> Any:
 
 
 def write_dataset(ds: xr.Dataset, path: str | Path, attrs: Mapping[str, Any] | None = None) -> Path:
-    """Write ``ds`` to netCDF4 file ``path`` atomically, with provenance attributes added.
+    """Write ``ds`` to netCDF4 file ``path`` atomically, with provenance attributes added; a
+    disk without the space is a :class:`~turnout.errors.DiskFullError` naming ``path`` and the
+    space needed (checked first, see :data:`IN_MEMORY_BYTES`).
 
     ``attrs`` are further global attributes (values converted by :func:`netcdf_attribute`);
     the provenance attributes always describe this write. The dataset passed in is not
@@ -95,8 +106,16 @@ def write_dataset(ds: xr.Dataset, path: str | Path, attrs: Mapping[str, Any] | N
     out = ds.copy(deep=False)
     merged = {**ds.attrs, **dict(attrs or {}), **provenance()}
     out.attrs = {str(key): netcdf_attribute(value) for key, value in merged.items()}
-    with atomic_output(target) as temporary:
-        out.to_netcdf(temporary, engine=ENGINE)
+    size = int(out.nbytes)
+    if size > IN_MEMORY_BYTES:
+        with atomic_output(target, size=size + size // 100 + _OVERHEAD_BYTES) as temporary:
+            out.to_netcdf(temporary, engine=ENGINE)
+        return target
+    encoded = io.BytesIO()
+    out.to_netcdf(encoded, engine=ENGINE)
+    data = encoded.getbuffer()
+    with atomic_output(target, size=data.nbytes) as temporary:
+        temporary.write_bytes(data)
     return target
 
 
