@@ -34,6 +34,7 @@ from turnout import api as _api
 from turnout import jit_cache as _jit_cache
 
 _jit_cache.ensure_consistent()  # before any compiled function is loaded from numba's cache
+_jit_cache.guard_numba_cache()  # a damaged numba cache entry is compiled again, not a crash
 
 try:
     __version__ = version("turnout")
