@@ -1,6 +1,7 @@
-"""A full disk (issue 14, item 8): a result that does not fit is one line naming the file and
-the space it needs, exit 1, no traceback and no crash (h5py meeting a full disk halfway through
-a file crashed the interpreter: rc 139).
+"""A full disk (issue 14, item 8) and a cache that cannot be written (item 5): a result that does
+not fit is one line naming the file and the space it needs, exit 1, no traceback and no crash
+(h5py meeting a full disk halfway through a file crashed the interpreter: rc 139); a cache
+write that fails is one warning and the run goes on.
 
 A full disk is simulated by a file system with little free (``shutil.disk_usage``) or by the
 write raising ENOSPC; one test fills a real 8 kB tmpfs where the system allows it."""
@@ -8,9 +9,11 @@ write raising ENOSPC; one test fills a real 8 kB tmpfs where the system allows i
 from __future__ import annotations
 
 import errno
+import os
 import shutil
 import subprocess
 import sys
+import warnings
 from collections import namedtuple
 from pathlib import Path
 from typing import Any
@@ -20,12 +23,14 @@ import pytest
 import xarray as xr
 from typer.testing import CliRunner
 
+from turnout import cache
 from turnout.cli import app
 from turnout.errors import DiskFullError
 from turnout.results import netcdf
 
 Usage = namedtuple("Usage", "total used free")
 runner = CliRunner()
+MODES = ["modes", "--set", "length=6", "--fmax", "300", "--json"]
 
 
 def _free(monkeypatch: pytest.MonkeyPatch, free: int, under: Path | None = None) -> None:
@@ -132,3 +137,63 @@ def test_a_real_full_disk_is_one_line_not_a_crash(tmp_path: Path) -> None:
     assert done.returncode == 1, (done.returncode, done.stderr[-2000:])
     (line,) = done.stderr.strip().splitlines()
     assert line.startswith(f"error: {out}/r/stiffness_left_rail_z.nc: no space left on the disk")
+
+
+# -- the cache ---------------------------------------------------------------------------------
+@pytest.fixture
+def root(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    folder = tmp_path / "cache"
+    monkeypatch.setenv("TURNOUT_CACHE_DIR", str(folder))
+    return folder
+
+
+@pytest.mark.filterwarnings("default::turnout.cache.CacheWarning")  # as a user sees it
+def test_a_cache_on_a_full_disk_is_one_warning_and_the_command_goes_on(
+    root: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    _free(monkeypatch, 5000, under=root)  # the results' disk has room, the cache's has not
+    out = tmp_path / "results"
+    result = runner.invoke(app, [*MODES, "--out", str(out)])
+    assert result.exit_code == 0, result.stderr
+    (line,) = result.stderr.strip().splitlines()
+    assert line.startswith(f"warning: turnout cache: {root}/v2/modes/modes-"), line
+    assert "no space left on the disk (it needs ~" in line and "5 kB free" in line
+    assert line.endswith("going on without caching it")
+    assert (out / "modes.nc").is_file()
+    assert not [p for p in root.rglob("*") if p.is_file()]  # nothing half-written left
+
+
+@pytest.mark.filterwarnings("default::turnout.cache.CacheWarning")  # as a user sees it
+def test_a_read_only_cache_is_one_warning_per_folder_and_runs_without_caching(
+    root: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    def read_only(path: Path, size: int | None = None) -> Any:
+        raise PermissionError(errno.EACCES, "Permission denied", str(path.parent))
+
+    monkeypatch.setattr(cache, "atomic_output", read_only)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        for content in ("a", "b", "c"):  # e.g. the ~70 contact tables of a turnout run
+            assert cache.store("contact", content, {"x": np.zeros(3)}) is None
+    messages = [str(w.message) for w in caught if issubclass(w.category, cache.CacheWarning)]
+    assert messages == [
+        f"turnout cache: cannot write {root}/v2/contact (Permission denied);"
+        " going on without caching"
+    ]
+    result = runner.invoke(app, [*MODES, "--out", str(tmp_path / "results")])
+    assert result.exit_code == 0, result.stderr
+    (line,) = result.stderr.strip().splitlines()
+    assert line == f"warning: turnout cache: cannot write {root}/v2/modes (Permission denied);" \
+        " going on without caching"  # fmt: skip
+
+
+@pytest.mark.skipif(os.name != "posix" or os.geteuid() == 0, reason="root writes anywhere")
+def test_a_really_read_only_cache_folder(root: Path, tmp_path: Path) -> None:
+    root.mkdir()
+    root.chmod(0o555)
+    try:
+        with pytest.warns(cache.CacheWarning, match="cannot write.*going on without caching"):
+            assert cache.store("modes", "c", {"x": np.zeros(3)}) is None
+        assert cache.load("modes", "c") is None
+    finally:
+        root.chmod(0o755)

@@ -7,6 +7,7 @@ import os
 import re
 import shutil
 import uuid
+import zipfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -137,6 +138,22 @@ def write_text(text: str, path: str | Path) -> Path:
     with atomic_output(target) as temporary:
         temporary.write_text(text, encoding="utf-8")
     return target
+
+
+def read_npz(parameter: str, path: str | Path, what: str) -> dict[str, Any]:
+    """The arrays of the ``.npz`` file ``path`` (read whole), or :class:`InputError` naming
+    ``parameter`` and the file when it is missing, truncated, damaged or no ``.npz`` at all
+    (``what`` says what it should be), instead of numpy's BadZipFile or EOFError."""
+    target = Path(path)
+    allowed = f"{what} (an .npz file)"
+    if not target.is_file():
+        raise InputError(parameter, str(target), f"an existing file: {allowed}")
+    try:
+        with np.load(target, allow_pickle=False) as data:
+            return {name: data[name] for name in data.files}
+    except (OSError, EOFError, ValueError, zipfile.BadZipFile) as error:
+        problem = f"{type(error).__name__}: {error}" if str(error) else type(error).__name__
+        raise InputError(parameter, str(target), f"{allowed}; it is damaged ({problem})") from None
 
 
 def write_npz(path: str | Path, **arrays: Any) -> Path:

@@ -1,12 +1,16 @@
 """One disk cache for every result that is expensive to compute again and cheap to read back.
 
-Four kinds live in it: ``modes`` (undamped eigenmodes of a pencil K, M: a 25,000-dof turnout
+Five kinds live in it: ``modes`` (undamped eigenmodes of a pencil K, M: a 25,000-dof turnout
 below 2 kHz is ~15 min of Lanczos on 2 cores and ~0.85 GB on disk), ``complex-modes`` (their
 state-space decomposition with the full damping), ``corunning`` (co-running track tunings,
-~50 s each) and ``contact`` (wheel–rail contact tables, ~0.1 s each but ~70 per turnout run).
+~50 s each, and section tunings, ~35 s per route), ``contact`` (wheel–rail contact tables,
+~0.1 s each but ~70 per turnout run, and FASTSIM's tables) and ``modal-damping`` (the damping
+law tuned to an FE model). numba's compiled code is numba's (:mod:`turnout.jit_cache`).
 
-Location and layout: the root is ``$TURNOUT_CACHE_DIR`` if set, else ``~/.cache/turnout``;
-entries are ``<root>/v<CACHE_FORMAT>/<kind>/<kind>-<key>.entry``. The format-versioned folder
+Location and layout: the root is ``$TURNOUT_CACHE_DIR`` if set, else ``~/.cache/turnout``,
+for every kind and every command (:func:`root_at` moves it for a block: ``--cache-dir``, a
+formulation's ``cache_dir`` option); entries are
+``<root>/v<CACHE_FORMAT>/<kind>/<kind>-<key>.entry``. The format-versioned folder
 keeps this layout apart from the files of earlier versions (``<root>/modes``, ``corunning``,
 ``contact``), which are neither read nor touched: delete them by hand.
 
@@ -20,7 +24,10 @@ metadata, the arrays' names, dtypes and shapes), a checksum line (blake2b of the
 and the payload) and the arrays' raw bytes. It is written to a temporary file beside its final
 name and moved into place with ``os.replace``, so a reader sees a complete entry or none, and
 every read checks the checksum: a truncated, garbled or foreign file is reported with a
-:class:`CacheWarning` naming it, removed, and the caller computes the result again. Raw bytes
+:class:`CacheWarning` naming it (once), removed, and the caller computes the result again and
+stores it in its place; an entry whose arrays the caller cannot use is treated the same
+(:func:`load_as`). A cache that cannot be written (a read-only folder, a full disk) is one
+warning per folder and cause: the run goes on without caching there. Raw bytes
 rather than ``.npz``: an entry is read with one ``readinto`` per array while it is hashed, with
 no second copy of ~1 GB of mode shapes, and its metadata (a cut-off) is read without its
 arrays.
@@ -34,23 +41,27 @@ while writing (``.<name>.<pid>.<hex>.tmp``) are swept whenever a folder is opene
 
 from __future__ import annotations
 
+import contextvars
 import hashlib
 import json
 import math
 import os
 import warnings
 from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass
 from io import BufferedReader
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from turnout.atomic import atomic_output, stale_temporary
-from turnout.errors import InputError
+from turnout.errors import DiskFullError, InputError
+
+T = TypeVar("T")
 
 CACHE_FORMAT = 2
 """On-disk format of the cache: bump it whenever an entry's layout or a kind's content changes.
@@ -72,6 +83,11 @@ _HEADER_LIMIT = 1 << 20  # a header line longer than this is not ours
 _CHUNK = 1 << 26  # 64 MiB per readinto/hash step: bounded by memory bandwidth, not calls
 
 _max_gb_override: float | None = None
+# per thread of control (a Dask worker's threads run different cases): set by root_at
+_root_override: contextvars.ContextVar[Path | None] = contextvars.ContextVar(
+    "turnout_cache_root", default=None
+)
+_warned: set[tuple[str, str]] = set()  # (file or folder, problem) already warned about
 
 
 class CacheWarning(UserWarning):
@@ -80,9 +96,27 @@ class CacheWarning(UserWarning):
 
 # -- location and limit ------------------------------------------------------------------------
 def cache_root() -> Path:
-    """``$TURNOUT_CACHE_DIR`` if set, else ``~/.cache/turnout``."""
+    """The root of the cache: :func:`root_at`'s within its block, else ``$TURNOUT_CACHE_DIR``
+    if set, else ``~/.cache/turnout``."""
+    override = _root_override.get()
+    if override is not None:
+        return override
     env = os.environ.get(ENV_DIR)
     return Path(env).expanduser() if env else Path.home() / ".cache" / "turnout"
+
+
+@contextmanager
+def root_at(root: Path | str | None) -> Iterator[Path]:
+    """Within the block every kind's entries live under ``root`` (the layout of
+    ``$TURNOUT_CACHE_DIR``); None keeps the current root. Yields the root in use."""
+    if root is None:
+        yield cache_root()
+        return
+    token = _root_override.set(Path(os.fspath(root)).expanduser())
+    try:
+        yield cache_root()
+    finally:
+        _root_override.reset(token)
 
 
 def format_root() -> Path:
@@ -214,6 +248,9 @@ def load(
         stream = path.open("rb")
     except FileNotFoundError:
         return None
+    except OSError as error:  # a folder under the entry's name, no permission to read
+        _discard(path, f"unreadable ({error.strerror or error})")
+        return None
     try:
         with stream:
             header, line, checksum = _read_header(stream, kind, path.name)
@@ -224,11 +261,37 @@ def load(
     except _Damaged as damage:
         _discard(path, str(damage))
         return None
+    except OSError as error:  # an I/O error halfway through
+        _discard(path, f"unreadable ({error.strerror or error})")
+        return None
     try:
         os.utime(path)  # the read is this entry's recency for the eviction
     except OSError:
         pass  # a read-only cache still serves
     return Entry(arrays, meta)
+
+
+def load_as(
+    kind: str,
+    content: str,
+    decode: Callable[[Entry], T],
+    folder: Path | str | None = None,
+    accept: Callable[[Mapping[str, Any]], bool] | None = None,
+) -> T | None:
+    """:func:`load`, then ``decode`` of the entry (the caller's object made of its arrays and
+    metadata), or None (a miss). An entry that ``decode`` cannot use (it raises KeyError,
+    IndexError, TypeError or ValueError: an array missing, of another shape) is damaged like
+    one failing its checksum: warned about, removed and a miss, so that the caller's rebuilt
+    result takes its place."""
+    entry = load(kind, content, folder, accept)
+    if entry is None:
+        return None
+    try:
+        return decode(entry)
+    except (KeyError, IndexError, TypeError, ValueError) as error:
+        problem = f"{type(error).__name__}: {error}" if str(error) else type(error).__name__
+        _discard(entry_path(kind, content, folder), f"content unusable ({problem})")
+        return None
 
 
 def _accepts(accept: Callable[[Mapping[str, Any]], bool], meta: Mapping[str, Any]) -> bool:
@@ -255,10 +318,14 @@ def store(
     arrays: Mapping[str, Any],
     meta: Mapping[str, Any] | None = None,
     folder: Path | str | None = None,
-) -> Path:
-    """Write an entry atomically, then evict least-recently-used ones beyond the size limit.
+) -> Path | None:
+    """Write an entry atomically (replacing any under its name), then evict least-recently-used
+    ones beyond the size limit; returns its path, or None where it could not be written.
 
-    ``arrays`` are plain (non-object) numpy arrays; ``meta`` holds JSON values only.
+    ``arrays`` are plain (non-object) numpy arrays; ``meta`` holds JSON values only. A cache
+    that cannot be written (read-only, a full disk: the free space is checked first) is a
+    :class:`CacheWarning`, once per folder and cause, not an error: the result is there, only
+    not kept.
     """
     path = entry_path(kind, content, folder)
     limit = max_bytes()  # a bad TURNOUT_CACHE_MAX_GB fails before anything is written
@@ -266,17 +333,30 @@ def store(
     for name, a in plain.items():
         if a.dtype.hasobject:
             raise InputError(f"cache array {name}", a.dtype, "numbers or strings, no objects")
+    payload = sum(a.nbytes for a in plain.values())
     header = {
         "format": CACHE_FORMAT,
         "kind": kind,
         "key": entry_key(kind, content),
         "meta": dict(meta or {}),
         "arrays": [[name, a.dtype.str, list(a.shape)] for name, a in plain.items()],
-        "payload_bytes": sum(a.nbytes for a in plain.values()),
+        "payload_bytes": payload,
     }
     line = json.dumps(header, sort_keys=True, allow_nan=False).encode() + b"\n"
     _sweep(path.parent)
-    with atomic_output(path) as temporary, temporary.open("wb") as stream:
+    size = len(_MAGIC) + len(line) + 2 * _DIGEST_BYTES + 1 + payload
+    try:
+        _write(path, line, plain, size)
+    except OSError as error:
+        _cannot_write(path, error)
+        return None
+    # the limit bounds the whole cache, or a folder given instead of it
+    _evict(format_root() if folder is None else path.parent, keep=path, limit=limit)
+    return path
+
+
+def _write(path: Path, line: bytes, plain: Mapping[str, NDArray[Any]], size: int) -> None:
+    with atomic_output(path, size=size) as temporary, temporary.open("wb") as stream:
         stream.write(_MAGIC + line)
         checksum_at = stream.tell()
         stream.write(b"0" * (2 * _DIGEST_BYTES) + b"\n")  # filled in once the payload is hashed
@@ -287,9 +367,25 @@ def store(
             stream.write(data)
         stream.seek(checksum_at)
         stream.write(h.hexdigest().encode())
-    # the limit bounds the whole cache, or a folder given instead of it
-    _evict(format_root() if folder is None else path.parent, keep=path, limit=limit)
-    return path
+
+
+def _cannot_write(path: Path, error: OSError) -> None:
+    if not _once(str(path.parent), str(error.errno)):
+        return
+    if isinstance(error, DiskFullError):  # it names the entry and the space it needs
+        message = f"turnout cache: {error}; going on without caching it"
+    else:
+        cause = error.strerror or str(error)
+        message = f"turnout cache: cannot write {path.parent} ({cause}); going on without caching"
+    warnings.warn(message, CacheWarning, stacklevel=3)
+
+
+def _once(where: str, problem: str) -> bool:
+    """Whether (where, problem) is new: each is warned about once per process."""
+    if (where, problem) in _warned:
+        return False
+    _warned.add((where, problem))
+    return True
 
 
 def _c_order(given: Any) -> NDArray[Any]:
@@ -366,15 +462,22 @@ def _read_payload(
 
 
 def _discard(path: Path, problem: str) -> None:
+    try:
+        path.unlink(missing_ok=True)
+    except OSError:  # someone else's file, a folder, a read-only cache: warned about once
+        if _once(str(path), problem):
+            warnings.warn(
+                f"turnout cache: {path}: {problem}; cannot be removed, the result is computed"
+                " again (and stored in its place where it can be)",
+                CacheWarning,
+                stacklevel=3,
+            )
+        return
     warnings.warn(
         f"turnout cache: {path}: {problem}; removed, the result is computed again",
         CacheWarning,
         stacklevel=3,
     )
-    try:
-        path.unlink(missing_ok=True)
-    except OSError:
-        pass  # someone else's file or a read-only cache: the next writer replaces it
 
 
 # -- housekeeping ------------------------------------------------------------------------------
@@ -420,7 +523,9 @@ def _evict(pool: Path, keep: Path, limit: int) -> None:
         try:
             path.unlink()
         except FileNotFoundError:
-            pass
+            pass  # removed meanwhile by another process
+        except OSError:
+            continue  # not ours to remove
         total -= size
 
 

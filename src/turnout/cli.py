@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import signal
 import sys
+import warnings
 from collections.abc import Sequence
 from enum import StrEnum
 from pathlib import Path
@@ -25,6 +26,7 @@ import typer
 from typer.core import TyperGroup
 
 from turnout import cli_support as cs
+from turnout.cache import CacheWarning
 from turnout.cli_cache import register as register_cache
 from turnout.cli_simulation import register as register_simulation
 from turnout.errors import InputError, TurnoutError
@@ -49,6 +51,22 @@ _CLICK_EXCEPTION = _click_exception_type()
 def _fail(message: str, code: int) -> NoReturn:
     sys.stderr.write(f"error: {cs.one_line(message)}\n")
     sys.exit(code)
+
+
+def _warning_line(
+    message: Warning | str,
+    category: type[Warning],
+    filename: str,
+    lineno: int,
+    file: Any = None,
+    line: str | None = None,
+) -> None:
+    """A warning as one line ``warning: ...`` on stderr (a cache rebuilt, a cache not
+    writable), not Python's two lines with the source file and line."""
+    text = cs.one_line(str(message))
+    if not issubclass(category, CacheWarning):
+        text = f"{category.__name__}: {text}"
+    sys.stderr.write(f"warning: {text}\n")
 
 
 def _terminate_as_interrupt(signum: int, frame: Any) -> None:
@@ -78,6 +96,8 @@ class _Group(TyperGroup):
         if not standalone_mode:  # an embedding caller handles exceptions itself
             return run()
         previous = signal.signal(signal.SIGTERM, _terminate_as_interrupt)
+        shown = warnings.showwarning
+        warnings.showwarning = _warning_line
         try:
             result = run()
         except InputError as error:
@@ -88,7 +108,9 @@ class _Group(TyperGroup):
                 sys.stderr.write(f"{message}\n")
                 sys.exit(2)
             _fail(message, int(getattr(error, "exit_code", 1)))
-        except typer.Abort:
+        except typer.Abort as error:
+            if isinstance(error.__cause__, EOFError):  # click's word for a file that ended early
+                _fail(f"a file ended early, truncated? ({error.__cause__ or 'EOFError'})", 1)
             _fail("aborted", 1)
         except KeyboardInterrupt:  # Ctrl-C or SIGTERM before a run had anything to keep
             _fail("interrupted", 130)
@@ -96,6 +118,7 @@ class _Group(TyperGroup):
             _fail(str(error), 1)
         finally:
             signal.signal(signal.SIGTERM, previous)
+            warnings.showwarning = shown
         sys.exit(result if isinstance(result, int) else 0)
 
     def invoke(self, ctx: Any) -> Any:
@@ -156,7 +179,13 @@ DirectionOption = Annotated[
 ]
 FmaxOption = Annotated[float, typer.Option("--fmax", help="Highest frequency [Hz].")]
 CacheOption = Annotated[
-    Path | None, typer.Option("--cache-dir", file_okay=False, help="Cache folder for eigenmodes.")
+    Path | None,
+    typer.Option(
+        "--cache-dir",
+        file_okay=False,
+        help="Root of the disk cache for this command, as $TURNOUT_CACHE_DIR (default: that, "
+        "else ~/.cache/turnout).",
+    ),
 ]
 OptionOption = Annotated[
     list[str] | None,

@@ -564,22 +564,29 @@ def cached_eigenmodes_below(
     A stored result computed for a higher cut-off serves any lower one (truncated). The cache
     holds one entry per (K, M), always the one with the highest cut-off computed so far. With
     cache_dir None it is the ``modes`` folder of :mod:`turnout.cache` (under
-    $TURNOUT_CACHE_DIR or ~/.cache/turnout), else that folder.
+    $TURNOUT_CACHE_DIR or ~/.cache/turnout), else that folder. A damaged entry is warned about,
+    computed again and replaced.
     """
     Kc, Mc = check_pencil(K, M)
     fmax = require_positive("fmax_hz", fmax_hz)
     folder = None if cache_dir is None else Path(os.fspath(cache_dir))
     key = matrix_hash(Kc, Mc)
+
+    def decode(entry: cache.Entry) -> Modes:
+        freqs, shapes = entry.arrays["frequencies_hz"], entry.arrays["shapes"]
+        if shapes.shape != (Kc.shape[0], freqs.size):
+            raise ValueError(f"mode shapes {shapes.shape} for {freqs.size} modes")
+        return Modes(freqs, shapes, float(entry.meta["complete_below_hz"])).below(fmax)
+
     # the cut-off is checked on the metadata, before ~1 GB of shapes is read for nothing
-    stored = cache.load("modes", key, folder, accept=lambda m: m["complete_below_hz"] >= fmax)
+    stored = cache.load_as(
+        "modes", key, decode, folder, accept=lambda m: m["complete_below_hz"] >= fmax
+    )
     if stored is not None:
-        freqs, shapes = stored.arrays["frequencies_hz"], stored.arrays["shapes"]
-        if shapes.shape == (Kc.shape[0], freqs.size):
-            modes = Modes(freqs, shapes, float(stored.meta["complete_below_hz"])).below(fmax)
-            progress = kw.get("progress")
-            if progress is not None:  # a progress bar shown by the caller still completes
-                progress(modes.n_modes, modes.n_modes)
-            return modes
+        progress = kw.get("progress")
+        if progress is not None:  # a progress bar shown by the caller still completes
+            progress(stored.n_modes, stored.n_modes)
+        return stored
     modes = eigenmodes_below(Kc, Mc, fmax, **kw)
     existing = cache.peek("modes", key, folder)
     if existing is None or existing.get("complete_below_hz", 0.0) < fmax:

@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from turnout import cache
 from turnout.analysis import modal
 from turnout.analysis.points import (
     RailPoint,
@@ -366,16 +367,12 @@ def _modes(
     progress: ProgressArgument,
     command: str,
 ) -> tuple[modal.Modes, Path]:
-    """Eigenmodes below ``fmax_hz`` [Hz] (through the disk cache where ``cache_dir`` is given)
-    and the file ``out/modes.nc`` of their frequencies."""
+    """Eigenmodes below ``fmax_hz`` [Hz] through the disk cache (its root ``cache_dir`` where
+    given, else ``$TURNOUT_CACHE_DIR``: :func:`turnout.cache.root_at`) and the file
+    ``out/modes.nc`` of their frequencies."""
     K, M = loaded.matrices.K, loaded.matrices.M
-    with reporting(progress, "eigenmodes") as report:
-        if cache_dir is not None:
-            modes = modal.cached_eigenmodes_below(
-                K, M, fmax_hz, cache_dir=cache_dir, progress=report
-            )
-        else:
-            modes = modal.eigenmodes_below(K, M, fmax_hz, progress=report)
+    with cache.root_at(cache_dir), reporting(progress, "eigenmodes") as report:
+        modes = modal.cached_eigenmodes_below(K, M, fmax_hz, progress=report)
     attrs = {**loaded.attrs(command), "fmax_hz": fmax_hz}
     return modes, write_dataset(modes_dataset(modes), out / "modes.nc", attrs)
 
@@ -394,7 +391,8 @@ def analyse_modes(
 ) -> ModesAnalysis:
     """The undamped eigenmodes of ``model`` (with design ``overrides``) below ``fmax_hz`` [Hz]
     (``turnout modes``): with ``count_only`` only their number (Sylvester inertia, fast;
-    nothing written), else the modes (cached under ``cache_dir`` where given), their
+    nothing written), else the modes (through the disk cache, its root ``cache_dir`` where
+    given, else ``$TURNOUT_CACHE_DIR`` or ~/.cache/turnout), their
     frequencies written to ``out/modes.nc`` and, with ``vtk``, the first ``max_vtk_modes``
     mode shapes to ``out/modes.vtu`` (ParaView); ``progress`` as in
     :func:`turnout.progress.reporting`.
@@ -442,7 +440,8 @@ def analyse(
     receptances from ``fmin_hz`` to ``fmax_hz`` [Hz] (``n`` log-spaced frequencies) at the
     model's named reference nodes (the paper's Table 2) where it has them, else above a sleeper
     and at mid-span at mid-length, the number of modes below ``fmax_hz`` and (unless
-    ``mode_count_only``) the modes themselves (cached under ``cache_dir`` where given).
+    ``mode_count_only``) the modes themselves (through the disk cache, its root ``cache_dir``
+    where given).
     Returns the summary, also written to ``out/summary.json``; its ``files`` are the other
     files written.
 

@@ -15,6 +15,7 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any
 
+from turnout import cache
 from turnout.api.result import Result
 from turnout.errors import TurnoutError
 from turnout.fe.model import FEModel
@@ -33,8 +34,10 @@ Record = Any
 
 # -- the engine: every call into it is here ---------------------------------------------------
 def _build(case: Case) -> Parts:
-    """The run's parts: FE model, vehicle, contact, track formulation."""
-    return build_simulation(case)
+    """The run's parts: FE model, vehicle, contact, track formulation (every cache they use
+    under the root the case's options name, if they name one)."""
+    with cache.root_at(case.options.cache_root):
+        return build_simulation(case)
 
 
 def _step(parts: Parts, progress: Progress | None) -> Record:

@@ -26,6 +26,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
+from turnout import cache
 from turnout.api.result import Result
 from turnout.api.simulation import Simulation
 from turnout.atomic import require_writable_folder
@@ -185,12 +186,14 @@ def prepare_modes(tasks: Sequence[Task], progress: ProgressArgument = None) -> N
     for task in tasks:
         cutoff = task.case.options.modes_below_hz
         if cutoff is not None:
-            key = repr((task.case.model, sorted(task.case.model_set.items())))
+            where = task.case.options.cache_root
+            key = repr((task.case.model, sorted(task.case.model_set.items()), where))
             case, highest = needs.get(key, (task.case, 0.0))
             needs[key] = (case, max(highest, cutoff))
     for case, cutoff in needs.values():
         matrices = assemble(load_model(case.model, case.model_set))
-        with reporting(progress, f"modes of {case.model} below {cutoff:g} Hz") as report:
+        title = f"modes of {case.model} below {cutoff:g} Hz"
+        with cache.root_at(case.options.cache_root), reporting(progress, title) as report:
             cached_eigenmodes_below(matrices.K, matrices.M, cutoff, progress=report)
 
 

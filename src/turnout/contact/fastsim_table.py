@@ -314,14 +314,19 @@ def cached_fastsim_table(
             (grid.bound, grid.n_strips, grid.n_cells, *grid.shape), (grid.log_ab0, grid.dlog_ab)
         ),
     )
-    stored = cache.load("contact", key, cache_dir)
+
+    def decode(entry: cache.Entry) -> FastsimTable:
+        data = entry.arrays["data"]
+        if data.shape != (*grid.shape, 3):
+            raise ValueError(f"a table of shape {data.shape}, not {(*grid.shape, 3)}")
+        data.flags.writeable = False
+        return FastsimTable(
+            data, grid.log_ab0, grid.dlog_ab, grid.bound, grid.n_strips, grid.n_cells
+        )
+
+    stored = cache.load_as("contact", key, decode, cache_dir)
     if stored is not None:
-        data = stored.arrays["data"]
-        if data.shape == (*grid.shape, 3):
-            data.flags.writeable = False
-            return FastsimTable(
-                data, grid.log_ab0, grid.dlog_ab, grid.bound, grid.n_strips, grid.n_cells
-            )
+        return stored
     table = build_fastsim_table(grid)
     meta = {
         "bound": grid.bound, "n_strips": grid.n_strips, "n_cells": grid.n_cells,

@@ -891,11 +891,11 @@ def cached_section_tuning(
         cache.array_digest(slots.x, slots.side_x, slots.body, slots.lateral_m),
         json.dumps([list(slots.names), slots.support_m, list(slots.zones)]),
     )
-    stored = cache.load("corunning", key, cache_dir)
-    if stored is not None:
-        table = SectionTable.from_arrays(dict(stored.arrays))
-        if table.model_name == model.name:
-            return table
+    stored = cache.load_as(
+        "corunning", key, lambda e: SectionTable.from_arrays(dict(e.arrays)), cache_dir
+    )
+    if stored is not None and stored.model_name == model.name:
+        return stored
     table = tune_section(model, slots, matrices=matrices, **options)  # type: ignore[arg-type]
     cache.store("corunning", key, table.to_arrays(), folder=cache_dir)
     return table

@@ -49,7 +49,7 @@ from scipy.optimize import least_squares
 
 from turnout import cache
 from turnout.analysis.receptance import frequency_grid
-from turnout.atomic import atomic_output
+from turnout.atomic import atomic_output, read_npz
 from turnout.errors import InputError
 from turnout.fe.assembly import SystemMatrices, assemble
 from turnout.fe.interpolation import point_map, rail_positions
@@ -226,8 +226,15 @@ class TuningTable:
 
     @classmethod
     def load(cls, path: str | Path) -> TuningTable:
-        with np.load(Path(path), allow_pickle=False) as data:
+        """The table :meth:`save` wrote to ``path``; a missing, damaged or foreign file is an
+        :class:`InputError` naming it."""
+        data = read_npz("table", path, "a tuning table written by TuningTable.save")
+        try:
             return cls.from_arrays(data)
+        except (KeyError, IndexError, TypeError, ValueError) as error:
+            raise InputError(
+                "table", str(path), f"a tuning table written by TuningTable.save ({error!r})"
+            ) from None
 
     def to_arrays(self) -> dict[str, NDArray]:
         """The table as named plain arrays (strings included, no objects): what is stored."""
@@ -410,11 +417,9 @@ def cached_tuning(
         json.dumps(sorted(options.items())),
         *(part for name in names for part in (name, cache.array_digest(where[name]))),
     )
-    stored = cache.load("corunning", key, cache_dir)
-    if stored is not None:
-        table = TuningTable.from_arrays(stored.arrays)
-        if table.model_name == model.name and set(table.rails) == set(names):
-            return table
+    stored = cache.load_as("corunning", key, lambda e: TuningTable.from_arrays(e.arrays), cache_dir)
+    if stored is not None and stored.model_name == model.name and set(stored.rails) == set(names):
+        return stored
     table = tune_corunning(
         model,
         rails=names,

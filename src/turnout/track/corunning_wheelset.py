@@ -21,6 +21,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from turnout.atomic import read_npz
 from turnout.errors import InputError
 from turnout.fe.assembly import SystemMatrices
 from turnout.fe.model import FEModel
@@ -80,8 +81,7 @@ class WheelsetCoRunning(TrackFormulation):
     ) -> None:
         super().__init__(require_positive("dt", dt))
         if isinstance(table, str | Path):
-            with np.load(Path(table), allow_pickle=False) as data:
-                table = SectionTable.from_arrays(dict(data))
+            table = _read_table(table)
         if table is None:
             if model is None or slots is None:
                 raise InputError(
@@ -428,3 +428,15 @@ def section_advance(k, body, x, active, forces, u, v):
 
 
 register_kernel(SectionKernel, section_predict, section_advance)
+
+
+def _read_table(path: str | Path) -> SectionTable:
+    """The section table :meth:`WheelsetCoRunning.save` wrote; a missing, damaged or foreign
+    file is an :class:`InputError` naming it."""
+    what = "a section table written by WheelsetCoRunning.save"
+    try:
+        return SectionTable.from_arrays(read_npz("table", path, what))
+    except InputError:
+        raise
+    except (KeyError, IndexError, TypeError, ValueError) as error:
+        raise InputError("table", str(path), f"{what} ({error!r})") from None

@@ -87,13 +87,17 @@ def tuned_damping_law(
         *(p.label for p in points),
     )  # fmt: skip
     folder = None if cache_dir is None else Path(cache_dir)
-    stored = cache.load("modal-damping", key, folder)
+
+    def decode(entry: cache.Entry) -> TunedDamping:
+        ratio = tuple(float(z) for z in entry.arrays["damping_ratio"].reshape(-1))
+        law = ModalDampingLaw(frequency_hz=NODES_HZ, damping_ratio=ratio)  # checks the length
+        m = entry.meta
+        points = tuple(str(p) for p in m["points"])
+        return TunedDamping(law, float(m["paper_error"]), float(m["tuned_error"]), points)
+
+    stored = cache.load_as("modal-damping", key, decode, folder)
     if stored is not None:
-        law = ModalDampingLaw(
-            frequency_hz=NODES_HZ, damping_ratio=tuple(stored.arrays["damping_ratio"].tolist())
-        )
-        m = stored.meta
-        return TunedDamping(law, m["paper_error"], m["tuned_error"], tuple(m["points"]))
+        return stored
     maps = [p.mapping(model) for p in points]
     fe = np.diagonal(receptance(matrices, maps, f).values, axis1=1, axis2=2)  # (n_f, points)
     tuned = fit_damping_law(f, fe, S, 2.0 * np.pi * track.frequencies_hz, residual)

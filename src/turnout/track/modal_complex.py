@@ -197,10 +197,19 @@ def cached_complex_modes(
     """
     folder = None if cache_dir is None else Path(os.fspath(cache_dir))
     key = cache.array_digest(omega, D) if key is None else key
-    stored = cache.load("complex-modes", key, folder)
+    n = int(np.asarray(omega).size)
+
+    def decode(entry: cache.Entry) -> ComplexModes:
+        a = entry.arrays
+        modes = ComplexModes(a["eigenvalues"], a["shapes"], a["weights"])
+        k = modes.eigenvalues.size
+        if modes.shapes.shape != (n, k) or modes.weights.shape != (k,):
+            raise ValueError(f"complex mode shapes {modes.shapes.shape} for {n} modes")
+        return modes
+
+    stored = cache.load_as("complex-modes", key, decode, folder)
     if stored is not None:
-        a = stored.arrays
-        return ComplexModes(a["eigenvalues"], a["shapes"], a["weights"])
+        return stored
     modes = complex_modes(omega, D)
     arrays = {"eigenvalues": modes.eigenvalues, "shapes": modes.shapes, "weights": modes.weights}
     cache.store("complex-modes", key, arrays, folder=folder)

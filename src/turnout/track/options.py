@@ -130,6 +130,12 @@ class FormulationOptions:
         """The cut-off [Hz] of the eigenmodes the formulation needs (None: it needs none)."""
         return None
 
+    @property
+    def cache_root(self) -> Path | None:
+        """The disk cache's root for a run with these options (None: ``$TURNOUT_CACHE_DIR``,
+        else ~/.cache/turnout): see :func:`turnout.cache.root_at`."""
+        return None
+
     def for_points(self) -> Self:
         """The options for an analysis that loads single rail points (receptance, moving
         loads) rather than a vehicle's wheelsets: co-running becomes a chain under each point
@@ -236,7 +242,9 @@ class ModalOptions(FormulationOptions):
     """Add the residual flexibility of the truncated modes at the contact points (the static
     correction of modal truncation; beyond the paper)."""
     cache_dir: str | None = None
-    """Folder of the eigenmode cache (default: ``$TURNOUT_CACHE_DIR`` or ~/.cache/turnout)."""
+    """The disk cache's root for the run, every kind in it (modes, complex modes, damping law,
+    contact tables) in the layout of ``$TURNOUT_CACHE_DIR`` (default: that, or
+    ~/.cache/turnout)."""
 
     def __post_init__(self) -> None:
         cutoff = require_positive("modal_cutoff_hz", self.modal_cutoff_hz)
@@ -284,13 +292,16 @@ class ModalOptions(FormulationOptions):
     def modes_below_hz(self) -> float | None:
         return self.modal_cutoff_hz
 
+    @property
+    def cache_root(self) -> Path | None:
+        return None if self.cache_dir is None else Path(self.cache_dir)
+
     def kwargs(self) -> dict[str, Any]:
         return {
             "cutoff_hz": self.modal_cutoff_hz,
             "damping": self.damping,
             "static_correction": self.static_correction,
-            "cache_dir": None if self.cache_dir is None else Path(self.cache_dir),
-        }
+        }  # cache_dir is the cache's root for the whole run: registry.build_formulation
 
 
 @dataclass(frozen=True)

@@ -17,6 +17,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from typing import Any
 
+from turnout import cache
 from turnout.errors import InputError
 from turnout.fe.assembly import SystemMatrices
 from turnout.fe.model import FEModel
@@ -90,7 +91,8 @@ def build_formulation(
     assembled matrices where they are at hand (else assembled here)."""
     typed = options_for(name, options)
     factory: Callable[..., TrackFormulation] = _FACTORIES.get(name, _CLASSES[name])
-    return factory(model, dt, **typed.kwargs(), matrices=matrices)
+    with cache.root_at(typed.cache_root):
+        return factory(model, dt, **typed.kwargs(), matrices=matrices)
 
 
 def _corunning(model: FEModel, dt: float, *, variant: str, **kwargs: Any) -> TrackFormulation:
