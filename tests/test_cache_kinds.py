@@ -310,3 +310,26 @@ def test_a_damaged_saved_tuning_table_is_one_input_error_naming_it(
     saved.write_bytes(data)  # a whole .npz, but not a table
     with pytest.raises(InputError, match=r"table = .*tuning\.npz.*table written by"):
         CoRunning(line[0], 1e-5, table=saved)
+
+
+@pytest.mark.filterwarnings("default::turnout.cache.CacheWarning")  # as a user sees it
+def test_the_command_line_says_one_warning_line_and_the_next_run_is_clean(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from typer.testing import CliRunner
+
+    from turnout.cli import app
+
+    monkeypatch.setenv("TURNOUT_CACHE_DIR", str(tmp_path / "cache"))
+    command = ["modes", "--set", "length=6", "--fmax", "300", "--json", "--out", str(tmp_path)]
+    runner = CliRunner()
+    assert runner.invoke(app, command).exit_code == 0
+    (entry,) = (tmp_path / "cache").rglob("modes-*.entry")
+    entry.write_bytes(b"")
+    damaged = runner.invoke(app, command)
+    assert damaged.exit_code == 0, damaged.stderr
+    (line,) = damaged.stderr.strip().splitlines()
+    assert line == f"warning: turnout cache: {entry}: empty (zero bytes); removed, the" \
+        " result is computed again"  # fmt: skip
+    clean = runner.invoke(app, command)
+    assert clean.exit_code == 0 and clean.stderr == "" and clean.stdout == damaged.stdout

@@ -404,8 +404,9 @@ class _Damaged(Exception):
 
 
 def _read_header(stream: BufferedReader, kind: str, name: str) -> tuple[dict[str, Any], bytes, str]:
-    if stream.read(len(_MAGIC)) != _MAGIC:
-        raise _Damaged("not a turnout cache entry")
+    magic = stream.read(len(_MAGIC))
+    if magic != _MAGIC:
+        raise _Damaged("not a turnout cache entry" if magic else "empty (zero bytes)")
     line = stream.readline(_HEADER_LIMIT)
     checksum = stream.readline(2 * _DIGEST_BYTES + 2).decode("ascii", "replace").strip()
     try:
