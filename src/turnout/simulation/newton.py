@@ -130,23 +130,9 @@ def solve_pair_forces(
     rail[:] = rail0
     if not implicit:
         outside = evaluate_pairs(
-            ck,
-            ids,
-            xs,
-            active,
-            sides,
-            speed,
-            curvature,
-            x,
-            ws,
-            rail,
-            cand,
-            total,
-            g,
-            geo,
-            work,
+            ck, ids, xs, active, sides, speed, curvature, x, ws, rail, cand, total, g, geo, work,
             nw.kp,
-        )
+        )  # fmt: skip
         forces[:] = g
         return 0, outside
     chosen = nw.chosen
@@ -182,23 +168,9 @@ def solve_pair_forces(
         iterations += 1
         _displace(rail0, compliance, forces, chosen, m, rail)
         outside = evaluate_pairs(
-            ck,
-            ids,
-            xs,
-            active,
-            sides,
-            speed,
-            curvature,
-            x,
-            ws,
-            rail,
-            cand,
-            total,
-            g,
-            geo,
-            work,
+            ck, ids, xs, active, sides, speed, curvature, x, ws, rail, cand, total, g, geo, work,
             nw.kp,
-        )
+        )  # fmt: skip
         largest = 0.0
         for a in range(m):
             i = chosen[a]
