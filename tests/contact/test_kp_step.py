@@ -16,7 +16,19 @@ from turnout.contact.model import Material, WheelRailContact
 from turnout.contact.profiles import Profile
 from turnout.contact.sliced_contact import SlicedContact
 from turnout.contact.slices import RailSlices
-from turnout.contact.wheel_rail import C_B, C_DELTA, C_N, N_WS, T_Q, T_Y, WS_OMEGA, WS_Y, WS_Z
+from turnout.contact.wheel_rail import (
+    C_B,
+    C_DELTA,
+    C_N,
+    C_X,
+    N_WS,
+    T_Q,
+    T_Y,
+    WS_OMEGA,
+    WS_PSI,
+    WS_Y,
+    WS_Z,
+)
 from turnout.contact.wheelset import local_pose
 from turnout.errors import InputError
 from turnout.simulation.case import Case, load_case
@@ -170,3 +182,33 @@ def test_kp_and_hertz_see_the_same_first_touch_on_the_nose(wheel_profile: Profil
         assert 0.9 * 50e-6 < cand_h[0, C_DELTA] <= 50e-6  # normal: the vertical × cos γ
         assert cand_k[0, C_DELTA] == pytest.approx(cand_h[0, C_DELTA], abs=2e-6)
         assert cand_k[0, C_N] > 0.5 * cand_h[0, C_N]
+
+
+@pytest.mark.parametrize("normal", ["hertz", "kik-piotrowski"])
+def test_a_yawed_wheel_touches_the_section_at_its_lead(rail_profile: Profile, normal: str) -> None:
+    # on a rail dropping 10 mm per metre, a wheelset yawed by 10 mrad touches 7.5 mm behind the
+    # axle on the tread: the section there, 75 µm lower than under the axle (an exact check:
+    # a vertical shift is blended exactly), against one slice lowered by the same amount
+    drop = 0.01
+    lowered = Profile(rail_profile.y, rail_profile.z + drop, "lowered", "rail")
+    material = Material(normal=normal)
+    ramp = SlicedContact(wheel_profile_, RailSlices.from_pairs([(0.0, rail_profile),
+                                                                 (1.0, lowered)], "ramp"),
+                         material=material)  # fmt: skip
+    ws = _state(ramp, 40e-6, x=0.5)
+    ws[WS_PSI] = 0.01
+    _, total = ramp.evaluate(1, 0.5, ws, speed=30.0)
+    # the candidate's lead (Hertz reports it; a KP patch's own lead is its load centroid's)
+    hertz = SlicedContact(wheel_profile_, ramp.slices)
+    lead = hertz.evaluate(1, 0.5, ws, speed=30.0)[0][0, C_X]
+    assert lead == pytest.approx(-0.0075, rel=0.05)
+
+    def single(shift: float) -> np.ndarray:
+        profile = Profile(rail_profile.y, rail_profile.z + shift, "shifted", "rail")
+        contact = SlicedContact(wheel_profile_, RailSlices.from_pairs([(0.0, profile)], "one"),
+                                material=material)  # fmt: skip
+        return contact.evaluate(1, 0.0, ws, speed=30.0)[1]
+
+    assert total[T_Q] == pytest.approx(single(drop * (0.5 + lead))[T_Q], rel=1e-4)
+    # the section under the axle lies 75 µm lower: there the wheel would carry less
+    assert single(0.5 * drop)[T_Q] < 0.5 * total[T_Q]

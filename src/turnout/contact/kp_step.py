@@ -107,7 +107,10 @@ class KPSurfaces(NamedTuple):
 
 
 class KPWork(NamedTuple):
-    """Scratch of :func:`kp_patches` for one evaluation (reused: allocates nothing)."""
+    """Scratch of one wheel's evaluation on a pair of slices (reused: allocates nothing):
+    :func:`kp_patches`' arrays and its output ``patches``, each slice's own candidates
+    ``geo_a``, ``geo_b`` and the blend at a yawed candidate's lead ``geo_lead`` (2, N_FIELDS),
+    the slots' weights of slice b ``w`` (2,)."""
 
     values: FloatArray
     radius: FloatArray
@@ -115,6 +118,9 @@ class KPWork(NamedTuple):
     kp: FloatArray
     patches: FloatArray
     geo_a: FloatArray
+    geo_b: FloatArray
+    geo_lead: FloatArray
+    w: FloatArray
 
 
 def kp_surfaces(
@@ -154,7 +160,8 @@ def kp_work(surfaces: KPSurfaces) -> KPWork:
     n = int(2.0 * surfaces.half_window / (surfaces.wheel_h * surfaces.stride)) + 3
     return KPWork(
         np.zeros(n), np.zeros(n), np.zeros(n), np.zeros((MAX_PATCHES, N_KP)),
-        np.zeros((2, MAX_PATCHES, N_PATCH)), np.zeros((2, N_FIELDS)),
+        np.zeros((2, MAX_PATCHES, N_PATCH)), np.zeros((2, N_FIELDS)), np.zeros((2, N_FIELDS)),
+        np.zeros((2, N_FIELDS)), np.zeros(2),
     )  # fmt: skip
 
 
@@ -189,14 +196,15 @@ def _mix(va, vb, w):
 
 
 @numba.njit(cache=True, nogil=True)
-def kp_patches(geo, geo_a, geo_b, dz, dy, phi, yaw, r0, estar, curv_floor, sf, ia, ib, w, kw):
+def kp_patches(geo, geo_a, geo_b, dz, dy, phi, yaw, r0, estar, curv_floor, sf, ia, ib, ws2, kw):
     """The KP patches of both candidate slots of one pose into ``kw.patches`` (2, MAX_PATCHES,
     N_PATCH) (rows with PATCH_VALID 0 absent); ``geo`` (2, N_FIELDS): the blended candidates,
-    ``geo_a``, ``geo_b`` each slice's own (``geo_b`` read only if ``w`` > 0); ``dz`` [m] the
-    wheel's vertical position, (``dy`` [m], ``phi`` [rad]) its pose; ``yaw`` ψ [rad]; ``r0``
-    nominal radius [m]; ``estar`` E* [Pa]; ``curv_floor`` as in
+    ``geo_a``, ``geo_b`` each slice's own (``geo_b`` read only where a slot's weight > 0);
+    ``dz`` [m] the wheel's vertical position, (``dy`` [m], ``phi`` [rad]) its pose; ``yaw`` ψ
+    [rad]; ``r0`` nominal radius [m]; ``estar`` E* [Pa]; ``curv_floor`` as in
     :func:`~turnout.contact.wheel_rail.contact_forces`; ``sf`` :class:`KPSurfaces`; ``ia``,
-    ``ib`` the two slices' rows in it and ``w`` the weight of ``ib`` (module doc)."""
+    ``ib`` the two slices' rows in it and ``ws2`` (2,) each slot's weight of ``ib`` (module
+    doc; a yawed wheel's slots lie at different x)."""
     patches = kw.patches
     for k in range(2):
         for p in range(MAX_PATCHES):
@@ -224,6 +232,7 @@ def kp_patches(geo, geo_a, geo_b, dz, dy, phi, yaw, r0, estar, curv_floor, sf, i
         # is read at η_w − w·Δ, slice b at η_w + (1 − w)·Δ; a slot valid in one slice only
         # is that slice's
         wk, shift = 0.0, 0.0
+        w = ws2[k]
         if w > 0.0:
             valid_a, valid_b = geo_a[k, VALID] > 0.0, geo_b[k, VALID] > 0.0
             if valid_a and valid_b:

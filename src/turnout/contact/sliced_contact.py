@@ -39,7 +39,15 @@ import math
 import numba
 import numpy as np
 
-from turnout.contact.geometry import N_FIELDS, VALID, candidates_array, default_split
+from turnout.contact.geometry import (
+    GAMMA,
+    N_FIELDS,
+    VALID,
+    Y_RAIL,
+    Z_RAIL,
+    candidates_array,
+    default_split,
+)
 from turnout.contact.hertz import hertz_table
 from turnout.contact.kp_step import KPSurfaces, kp_patches, kp_surfaces, kp_work, set_rail
 from turnout.contact.model import Material, contact_params, tangential_data
@@ -68,6 +76,7 @@ from turnout.contact.wheel_rail import (
     WS_Y,
     WS_Z,
     contact_forces,
+    contact_frame,
 )
 from turnout.contact.wheelset import Layout, pose_kernel
 from turnout.errors import InputError
@@ -179,13 +188,31 @@ def window_wheel_contact(
         params[P_YRAIL], rail[RAIL_DY], rail[RAIL_DZ], rail[RAIL_PHI],
     )  # fmt: skip
     status = window_lookup(x_a, x_b, data_a, data_b, dy0, ddy, phi0, dphi, x, dy, phi, geo, work)
+    yaw = ws[WS_PSI]
+    for k in range(2):
+        kw.w[k] = 0.0 if x_b <= x_a else min(max((x - x_a) / (x_b - x_a), 0.0), 1.0)
+        if x_b <= x_a or yaw == 0.0 or geo[k, VALID] <= 0.0:
+            continue
+        # a yawed wheel's contact point lies x_c off the axle (module doc of wheel_rail): the
+        # rail's section there, once (x_c changes by µm with the section's blend)
+        lead = contact_frame(
+            geo[k, GAMMA], math.tan(geo[k, GAMMA]), 0.0, geo[k, Y_RAIL], geo[k, Z_RAIL], side,
+            params, ws, rail,
+        )[6]  # fmt: skip
+        x_k = x + lead
+        status |= window_lookup(
+            x_a, x_b, data_a, data_b, dy0, ddy, phi0, dphi, x_k, dy, phi, kw.geo_lead, kw.geo_b
+        )
+        for f in range(N_FIELDS):
+            geo[k, f] = kw.geo_lead[k, f]
+        kw.w[k] = min(max((x_k - x_a) / (x_b - x_a), 0.0), 1.0)
     if params[P_NORMAL] == NORMAL_KP:
-        # each slice's own candidates: slice b's are in ``work`` wherever w > 0
-        w = 0.0 if x_b <= x_a else min(max((x - x_a) / (x_b - x_a), 0.0), 1.0)
         table_lookup(data_a, dy0, ddy, phi0, dphi, dy, phi, kw.geo_a)
+        if x_b > x_a:
+            table_lookup(data_b, dy0, ddy, phi0, dphi, dy, phi, kw.geo_b)
         kp_patches(
-            geo, kw.geo_a, work, dz, dy, phi, ws[WS_PSI], params[P_R0], params[P_ESTAR],
-            CONFORMAL / params[P_R0], surfaces, ia, ib, w, kw,
+            geo, kw.geo_a, kw.geo_b, dz, dy, phi, yaw, params[P_R0], params[P_ESTAR],
+            CONFORMAL / params[P_R0], surfaces, ia, ib, kw.w, kw,
         )  # fmt: skip
     contact_forces(
         geo, kw.patches, dz, htab, hdu, ftab, params, side, speed, curvature, ws, rail, cand,

@@ -43,9 +43,10 @@ behind the axle on the tread (−ψ r_y), ahead of it at a flange whose wheel ya
 :mod:`turnout.contact.creepage`) and the moments, M = r × F: My gets −x_c·Fz and Mz +x_c·Fy
 (the flange force's lead is what steers a yawed wheelset). The spin moment of FASTSIM, Mz
 about the side-local normal (0, sin γ, cos γ), adds (0, Mz sin γ, σ Mz cos γ) in track axes (a
-pseudo-vector: mirrored for the left wheel). Contact damping, the rail's roll rate in the
-creepages and, on a sliced rail, the change of the rail's section over the lead x_c are
-neglected; near-conformal contacts (B < A/20) are clamped, see
+pseudo-vector: mirrored for the left wheel). On a sliced rail the candidate is that of the
+rail's section at x + x_c (:func:`~turnout.contact.sliced_contact.window_wheel_contact`: ±11 mm
+at 15 mrad, 80 µm of height on a nose rising 1:125). Contact damping and the rail's roll rate
+in the creepages are neglected; near-conformal contacts (B < A/20) are clamped, see
 ``CONFORMAL``.
 """
 
@@ -191,7 +192,7 @@ def contact_forces(
             yaw, radius, geo[k, Y_WHEEL], tan_rail, geo[k, CURV_WHEEL], geo[k, CURV_RAIL],
             curv_floor,
         )  # fmt: skip
-        frame = _frame(
+        frame = contact_frame(
             geo[k, GAMMA], tan_rail, d_gamma, geo[k, Y_RAIL] + d_eta, geo[k, Z_RAIL] + d_zeta,
             side, params, ws, rail,
         )  # fmt: skip
@@ -202,7 +203,7 @@ def contact_forces(
                 row = patches[k, p]
                 if row[PATCH_VALID] <= 0.0:
                     continue
-                frame = _frame(
+                frame = contact_frame(
                     row[PATCH_GAMMA], math.tan(row[PATCH_GAMMA]), d_gamma, row[PATCH_YR] + d_eta,
                     row[PATCH_ZR] + d_zeta, side, params, ws, rail,
                 )  # fmt: skip
@@ -240,7 +241,7 @@ def contact_forces(
 
 
 @numba.njit(cache=True, nogil=True)
-def _frame(gamma_rail, tan_rail, d_gamma, y_rail, z_rail, side, params, ws, rail):
+def contact_frame(gamma_rail, tan_rail, d_gamma, y_rail, z_rail, side, params, ws, rail):
     """(γ, cos γ, sin γ, cos γ_r, η, ζ, x_c, arm y, arm z) of a contact at the rail-local
     point (``y_rail``, ``z_rail``) on a rail surface at the contact angle ``gamma_rail``
     (tangent ``tan_rail``) turned by ``d_gamma`` (the yaw's): γ in track axes (the rail's roll
