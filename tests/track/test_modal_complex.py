@@ -234,3 +234,36 @@ def test_decomposition_cache_round_trip(tmp_path):
     for i, wi in enumerate(w):
         Z = np.diag(omega**2 - wi**2) + 1j * wi * D
         np.testing.assert_allclose(H[i] @ Z, np.eye(12), atol=1e-9)
+
+
+@pytest.mark.parametrize("n", [3, 8])
+def test_repeated_eigenvalues_of_a_symmetric_track_are_separated(n):
+    """Two identical, uncoupled halves (the plain line's two rails): every eigenvalue twice.
+    LAPACK returns any basis of each repeated eigenvalue's plane, and the partial fractions
+    failed by 24–51 % ("nearly defective": ``modal-complex`` at modal_cutoff_hz = 300 on the
+    90 m plain line, issue 14 item 13); separated, they are the inverse dynamic stiffness."""
+    from turnout.track.modal_complex import IDENTITY_TOL
+
+    rng = np.random.default_rng(1)
+    w = 2.0 * np.pi * np.sort(rng.uniform(50.0, 300.0, n))
+    B = rng.normal(size=(n, n))
+    half = 20.0 * (B @ B.T) + np.diag(0.6 * w)
+    omega = np.repeat(w, 2)
+    D = np.zeros((2 * n, 2 * n))
+    D[0::2, 0::2] = D[1::2, 1::2] = half
+    modes = complex_modes(omega, D)
+    assert modes.weights.sum() == 4 * n
+    for wi in (0.5 * w[0], w[-1]):
+        Z = np.diag(omega**2 - wi**2) + 1j * wi * D
+        H = modes.frequency_response(np.array([wi]))[0]
+        assert np.max(np.abs(H @ Z - np.eye(2 * n))) < 100 * IDENTITY_TOL
+
+
+def test_a_critically_damped_mode_is_explained():
+    """ζ = 1 exactly: one eigenvector for a double eigenvalue; the error names the mode's
+    frequency and what to do (couple fewer modes, another cut-off)."""
+    from turnout.track.modal_complex import DefectiveModesError
+
+    w = 2.0 * np.pi * 100.0
+    with pytest.raises(DefectiveModesError, match=r"100\.0 Hz.*coupling_hz.*modal_cutoff_hz"):
+        complex_modes(np.array([w, 3.0 * w]), np.diag([2.0 * w, 3.0 * w]))

@@ -62,6 +62,8 @@ ComplexArray = NDArray[np.complex128]
 IDENTITY_TOL = 1e-5  # relative; nearly defective pairs (ζ ≈ 1) lose a few digits
 #: damping ratios closer to 1 than this make a decoupled mode defective (critically damped)
 _CRITICAL_GAP = 1e-6
+#: eigenvalues this close (relative) are one repeated eigenvalue (:func:`_separate_repeated`)
+REPEATED_TOL = 1e-8
 
 
 @dataclass(frozen=True)
@@ -110,9 +112,14 @@ def complex_modes(omega: FloatArray, D: FloatArray) -> ComplexModes:
         omega: (m,) undamped angular frequencies [rad/s] (mass-normalised modes).
         D: (m, m) projected damping ΦᵀCΦ [1/s], symmetric.
 
+    A repeated eigenvalue (a symmetric track's two identical rails give pairs of modes of one
+    frequency and damping) has a plane of eigenvectors: they are made orthogonal in the
+    normalisation's form first (:func:`_separate_repeated`).
+
     Raises:
         DefectiveModesError: the partial-fraction identities Σ λψψᵀ = I and Σ ψψᵀ/(−λ) = Ω⁻²
-            (diagonals) fail to ``IDENTITY_TOL``: nearly repeated eigenvalues.
+            (diagonals) fail to ``IDENTITY_TOL``: a (nearly) defective state matrix, where two
+            eigenvalues merge without two eigenvectors (damping close to critical).
     """
     m = omega.size
     if m == 0:
@@ -123,7 +130,7 @@ def complex_modes(omega: FloatArray, D: FloatArray) -> ComplexModes:
     A[m:, m:] = -D
     lam, V = sla.eig(A, overwrite_a=True, check_finite=False)
     keep = lam.imag >= 0.0  # LAPACK returns real eigenvalues with an exact zero imaginary part
-    lam, psi = lam[keep], V[:m, keep]
+    lam, psi = lam[keep], _separate_repeated(lam[keep], V[:m, keep], D)
     weights = np.where(lam.imag > 0.0, 2.0, 1.0)
     if not np.isclose(weights.sum(), 2 * m):
         raise DefectiveModesError(f"{weights.sum():g} modes kept of {2 * m}: unpaired modes")
@@ -134,15 +141,44 @@ def complex_modes(omega: FloatArray, D: FloatArray) -> ComplexModes:
     return modes
 
 
+def _separate_repeated(lam: ComplexArray, psi: ComplexArray, D: FloatArray) -> ComplexArray:
+    """``psi`` with the eigenvectors of each repeated eigenvalue λ recombined so that
+    ψ_iᵀ (2λI + D) ψ_j = 0 for i ≠ j (plain transpose), as the partial fractions assume.
+
+    Eigenvectors of distinct eigenvalues are orthogonal in that form by themselves; those of
+    one repeated eigenvalue span a plane of which LAPACK returns any basis (with the two rails
+    of the plain line's 300 Hz cut-off, five such pairs made the identities fail by 13 %). The
+    form restricted to the plane is complex symmetric: its eigenvectors (orthogonal in the
+    plain transpose where its eigenvalues differ) are the combinations wanted. A defective
+    eigenvalue (one eigenvector) leaves a singular form, and the identities still fail."""
+    out = psi.copy()
+    done = np.zeros(lam.size, dtype=bool)
+    for a in range(lam.size):
+        if done[a]:
+            continue
+        group = np.flatnonzero(~done & (np.abs(lam - lam[a]) <= REPEATED_TOL * abs(lam[a])))
+        done[group] = True
+        if group.size > 1:
+            block = psi[:, group]
+            form = block.T @ (2.0 * lam[a] * block + D @ block)
+            out[:, group] = block @ np.linalg.eig(form)[1]
+    return out
+
+
 def _check_identities(modes: ComplexModes, omega: FloatArray) -> None:
     psi2 = modes.shapes**2 * modes.weights
     unit = np.real(psi2 @ modes.eigenvalues)  # diag Σ λ ψψᵀ over all 2m modes = 1
     static = np.real(psi2 @ (-1.0 / modes.eigenvalues)) * omega**2  # diag of Ω² (Ω⁻²) = 1
-    error = max(np.max(np.abs(unit - 1.0), initial=0.0), np.max(np.abs(static - 1.0), initial=0.0))
-    if not error <= IDENTITY_TOL:
+    miss = np.maximum(np.abs(unit - 1.0), np.abs(static - 1.0))
+    if miss.size and not np.max(miss) <= IDENTITY_TOL:
+        worst = int(np.argmax(miss))
         raise DefectiveModesError(
-            f"complex modes reproduce the modal mass and stiffness only to {error:.1e}: the "
-            "reduced state matrix is nearly defective (try another coupling_hz)"
+            f"complex modes reproduce the modal mass and stiffness only to {miss[worst]:.1e} "
+            f"(worst at the real mode of {omega[worst] / (2.0 * np.pi):.1f} Hz): the reduced "
+            "state matrix is nearly defective there (two of its eigenvalues merge with one "
+            "eigenvector: a damping ratio close to critical) and complex modes cannot "
+            "represent it. Couple only the modes below it (the option coupling_hz; those "
+            "above keep the diagonal damping law), or take another modal_cutoff_hz"
         )
 
 
