@@ -95,16 +95,17 @@ def compare(
     ] = None,
     workers: Annotated[
         int | None,
-        typer.Option(help="Local Dask workers (default: one per core; 0: serial, here)."),
+        typer.Option(help="Local Dask workers, >= 1 (default: one per core)."),
     ] = None,
     out: Annotated[Path, typer.Option("--out", file_okay=False)] = Path("results"),
     json_: JsonOption = False,
 ) -> None:
     """Run the formulations side by side on Dask and write results/report.html."""
     from turnout.api.study import Study
+    from turnout.errors import InputError
 
-    if workers == 0:  # the former way of saying "no cluster"
-        executor, workers = "serial", None
+    if workers is not None and workers < 1:  # before any case is read or cluster started
+        raise InputError("--workers", workers, "≥ 1 worker processes (--executor serial: none)")
     study = Study.comparison(
         route, cs.names(formulations), cs.frequencies("--cutoffs", cutoffs), quick=quick, out=out
     )

@@ -43,6 +43,61 @@ def require_non_negative(name: str, value: float) -> float:
     return number
 
 
+SPEED_RANGE_KMH = (1.0, 400.0)
+"""Speeds a time-stepped run takes [km/h]: below walking pace a run of metres takes millions
+of steps (and the creepages, slip over V, lose their meaning); above, beyond any railway."""
+DT_RANGE_S = (1e-7, 1e-4)
+"""Time steps allowed [s]: the contact and the track's modes up to 2 kHz need ≲ 1e-4 s; below
+1e-7 s a run never ends."""
+MAX_STEPS = 10_000_000
+"""The most time steps a run may take (100 s simulated at dt = 1e-5 s: far beyond any model's
+length, and hours of CPU): more is a mistake in distance, speed or time step (issue 14)."""
+MAX_RESULT_BYTES = 2 * 1024**3
+"""The most memory a run's recorded result may take [bytes]; it is held about twice while
+the result is made and written."""
+
+
+def require_time_steps(
+    distance_m: float,
+    speed_kmh: float,
+    dt_s: float,
+    names: tuple[str, str, str] = ("distance_m", "speed_kmh", "dt"),
+) -> int:
+    """The number of time steps of a run over ``distance_m`` [m] at ``speed_kmh`` [km/h] with
+    the step ``dt_s`` [s], each checked (``names`` are their parameters, in that order):
+    finite and within :data:`SPEED_RANGE_KMH` and :data:`DT_RANGE_S`, and at most
+    :data:`MAX_STEPS` steps, before a run that would never end starts."""
+    distance_name, speed_name, dt_name = names
+    distance = require_positive(distance_name, distance_m)
+    speed = require_positive(speed_name, speed_kmh)
+    low, high = SPEED_RANGE_KMH
+    if not low <= speed <= high:
+        raise InputError(speed_name, speed_kmh, f"{low:g} km/h ≤ speed ≤ {high:g} km/h")
+    dt = require_positive(dt_name, dt_s)
+    if not DT_RANGE_S[0] <= dt <= DT_RANGE_S[1]:
+        raise InputError(dt_name, dt_s, f"{DT_RANGE_S[0]:g} s ≤ dt ≤ {DT_RANGE_S[1]:g} s")
+    steps = max(1, round(distance / (speed / 3.6 * dt)))
+    if steps > MAX_STEPS:
+        raise InputError(
+            distance_name, distance_m,
+            f"at most {MAX_STEPS:,} time steps: {distance:g} m at {speed:g} km/h with "
+            f"{dt_name} = {dt:g} s is {steps:,}",
+        )  # fmt: skip
+    return steps
+
+
+def require_result_size(name: str, value: Any, nbytes: float, what: str, hint: str) -> None:
+    """Refuse, naming ``name`` (the parameter to change) and its ``value``, a result of
+    ``nbytes`` above :data:`MAX_RESULT_BYTES`; ``what`` says what it holds, ``hint`` what
+    would fit."""
+    if nbytes > MAX_RESULT_BYTES:
+        raise InputError(
+            name, value,
+            f"a result within {MAX_RESULT_BYTES / 2**30:g} GiB of memory: {what} would take "
+            f"{nbytes / 2**30:.1f} GiB ({hint})",
+        )  # fmt: skip
+
+
 def require_positive_int(name: str, value: int) -> int:
     """Return ``value`` if it is an integer >= 1, else raise :class:`InputError`."""
     if isinstance(value, bool) or not isinstance(value, int) or value < 1:

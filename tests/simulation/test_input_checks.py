@@ -87,17 +87,82 @@ def test_outputs_that_cannot_be_written_are_refused_up_front(tmp_path: Path) -> 
     assert error.value.parameter == "out"
 
 
-def test_a_run_that_would_never_end_is_refused() -> None:
-    """1e9 m, or a creeping speed, is more than MAX_STEPS time steps: named, with the count
-    (item 12); the paper's runs are far below (the diverging route: 360,000)."""
-    from turnout.simulation.case import MAX_STEPS
+@pytest.mark.parametrize(
+    ("changes", "parameter"),
+    [
+        ({"dt_s": 1e-12}, "run.dt_s"),
+        ({"distance_m": 1e9}, "run.distance_m"),
+        ({"speed_kmh": 1e-9}, "run.speed_kmh"),
+        ({"dt_s": 1e-7, "distance_m": 50.0}, "run.distance_m"),  # 11 million steps
+    ],
+)
+def test_a_run_that_would_never_end_is_refused(changes, parameter: str) -> None:
+    """A tiny time step, 1e9 m, a creeping speed: refused when the case is made, naming the
+    parameter (item 12); the paper's runs are far below MAX_STEPS (the diverging route:
+    360,000)."""
+    from turnout.validation import MAX_STEPS
 
     with pytest.raises(InputError) as error:
-        Case(distance_m=1e9)
-    assert error.value.parameter == "run.distance_m"
-    with pytest.raises(InputError):
-        Case(speed_kmh=1e-9)
+        Case(**changes)
+    assert error.value.parameter == parameter
     assert Case(speed_kmh=80.0, distance_m=80.0).n_steps < MAX_STEPS
+
+
+def test_a_record_that_would_not_fit_in_memory_is_refused() -> None:
+    """Every step recorded over 50 m at 10 km/h is 1.8 million rows (3.3 GiB): refused
+    naming output.every and what would fit, before the model is built (item 12)."""
+    from turnout.simulation.run import build_simulation
+
+    case = Case(every=1, distance_m=50.0, speed_kmh=10.0, start_m=22.0)
+    with pytest.raises(InputError, match=r"3\.3 GiB.*output\.every ≥ 2 fits") as error:
+        build_simulation(case)
+    assert error.value.parameter == "output.every"
+
+
+@pytest.mark.parametrize(
+    ("args", "flag"),
+    [
+        (["--dt", "1e-12"], "--dt"),
+        (["--distance-m", "1e9"], "--distance-m"),
+        (["--speed-kmh", "1e-9"], "--speed-kmh"),
+        (["--distance-m", "200", "--dt", "1e-6"], "--distance-m"),  # 2.3 GiB of displacements
+    ],
+)
+def test_moving_loads_that_would_never_end_are_refused(
+    tmp_path: Path, args: list[str], flag: str
+) -> None:
+    """The moving-load command's steps and memory checked as the coupled run's (one line,
+    exit 2, the flag named) before its model is built (item 12)."""
+    from typer.testing import CliRunner
+
+    from turnout.cli import app
+
+    result = CliRunner().invoke(app, ["moving-load", *args, "--out", str(tmp_path)])
+    assert result.exit_code == 2, result.output
+    assert result.stderr.startswith(f"error: {flag} = ") and result.stderr.count("\n") == 1
+
+
+@pytest.mark.parametrize(
+    ("command", "parameter"),
+    [
+        (["run", "CASE", "--distance-m", "1e9"], "--distance-m"),
+        (["compare", "--quick", "--workers", "-1"], "--workers"),
+        (["compare", "--quick", "--workers", "0"], "--workers"),
+    ],
+)
+def test_run_and_compare_refuse_up_front(tmp_path: Path, command: list[str], parameter: str):
+    """``run --distance-m 1e9`` names the flag; ``compare --workers -1`` (which hung > 200 s)
+    and 0 are refused before any case is read or cluster started (item 12)."""
+    from typer.testing import CliRunner
+
+    from turnout.cli import app
+
+    repo = Path(__file__).resolve().parents[2]
+    args = [str(repo / "cases" / "plain-line-160.toml") if a == "CASE" else a for a in command]
+    result = CliRunner().invoke(app, [*args, "--out", str(tmp_path / "out")])
+    assert result.exit_code == 2, result.output
+    assert result.stderr.startswith(f"error: {parameter} = ") and result.stderr.count("\n") == 1
+    assert not (tmp_path / "out").exists()
 
 
 @pytest.mark.parametrize(

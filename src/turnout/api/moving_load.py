@@ -18,11 +18,19 @@ from turnout.results.netcdf import moving_load_dataset, write_dataset
 from turnout.track.moving_load import (
     MANCHESTER_AXLES_M,
     MovingLoadRun,
+    moving_load_bytes,
     moving_load_track,
     route_for,
     run_moving_loads,
 )
-from turnout.validation import require_choice, require_finite, require_positive
+from turnout.validation import (
+    MAX_RESULT_BYTES,
+    require_choice,
+    require_finite,
+    require_positive,
+    require_result_size,
+    require_time_steps,
+)
 
 AXLES = {"vehicle": MANCHESTER_AXLES_M, "single": (0.0,)}
 """The axle arrangements by name: the Manchester vehicle's four axles, or one axle [m]."""
@@ -97,9 +105,14 @@ def analyse_moving_load(
         offsets = AXLES[require_choice("axles", axles, AXLES)]
     else:
         offsets = tuple(float(x) for x in axles)
-    speed = require_positive("speed_kmh", speed_kmh) / 3.6
+    steps = require_time_steps(distance_m, speed_kmh, dt)
+    require_result_size(
+        "distance_m", distance_m, moving_load_bytes(steps, len(offsets)),
+        f"the displacements of {steps:,} time steps",
+        f"≤ {distance_m * MAX_RESULT_BYTES / moving_load_bytes(steps, len(offsets)):.4g} m fits",
+    )  # fmt: skip
+    speed = speed_kmh / 3.6
     require_positive("load_kN", load_kN)
-    require_positive("distance_m", distance_m)
     if start_m is not None:
         require_finite("start_m", start_m)
     loaded = Loaded.of(model, overrides)
@@ -108,7 +121,6 @@ def analyse_moving_load(
     x_min = min(float(built.coords[built.rail(r).nodes, 0].min()) for r in route.rails)
     x0 = x_min + max(offsets, default=0.0) + 1.0 if start_m is None else start_m
     track = moving_load_track(formulation, built, dt, route, options, matrices=loaded.matrices)
-    steps = max(round(distance_m / (speed * dt)), 1)
     try:
         with reporting(progress, "moving load") as report:
             run = run_moving_loads(

@@ -16,7 +16,7 @@ from types import TracebackType
 from typing import Any
 
 from turnout.api.result import Result
-from turnout.errors import TurnoutError
+from turnout.errors import InputError, TurnoutError
 from turnout.fe.model import FEModel
 from turnout.progress import Progress, ProgressArgument, reporting
 from turnout.results.simulation import dofs_attributes, simulation_dataset
@@ -84,10 +84,15 @@ class Simulation:
     ) -> None:
         resolved = case if isinstance(case, Case) else load_case(case)
         resolved = resolved.with_formulation(formulation)
-        if distance_m is not None:
-            resolved = replace(resolved, distance_m=distance_m)
-        self.case: Case = resolved.with_options(**options)
-        self._parts = _build(self.case)
+        try:
+            if distance_m is not None:
+                resolved = replace(resolved, distance_m=distance_m)
+            self.case: Case = resolved.with_options(**options)
+            self._parts = _build(self.case)
+        except InputError as error:  # the keyword given here, not the case's key, is named
+            if distance_m is None or error.parameter != "run.distance_m":
+                raise
+            raise InputError("distance_m", error.value, error.allowed) from None
         self._ran = False
         self._closed = False
 

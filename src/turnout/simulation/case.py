@@ -61,18 +61,13 @@ from turnout.validation import (
     require_finite,
     require_positive,
     require_positive_int,
+    require_time_steps,
     set_validated,
     unknown_key,
 )
 
 ROUTE_NAMES = ("through", "diverging")
 IRREGULARITY_KINDS = ("cosine-dip", "dipped-joint")
-MAX_SPEED_KMH = 400.0
-DT_RANGE_S = (1e-7, 1e-4)
-"""Time steps allowed: the contact needs ≲ 1e-4 s; below 1e-7 s a run never ends."""
-MAX_STEPS = 10_000_000
-"""The most time steps a run may take (100 s simulated at dt = 1e-5 s: far beyond any model's
-length, and hours of CPU): more is a mistake in distance, speed or time step (issue 14)."""
 
 
 @dataclass(frozen=True)
@@ -141,22 +136,11 @@ class Case:
             self, "options", options_for(self.formulation, self.options, "track.options.")
         )
         require_choice("track.route", self.route, ROUTE_NAMES)
-        speed = require_positive("run.speed_kmh", self.speed_kmh)
-        if speed > MAX_SPEED_KMH:
-            raise InputError("run.speed_kmh", self.speed_kmh, f"0 < speed ≤ {MAX_SPEED_KMH} km/h")
-        dt = require_positive("run.dt_s", self.dt_s)
-        if not DT_RANGE_S[0] <= dt <= DT_RANGE_S[1]:
-            raise InputError(
-                "run.dt_s", self.dt_s, f"{DT_RANGE_S[0]:g} s ≤ dt ≤ {DT_RANGE_S[1]:g} s"
-            )
-        require_positive("run.distance_m", self.distance_m)
+        require_time_steps(
+            self.distance_m, self.speed_kmh, self.dt_s,
+            ("run.distance_m", "run.speed_kmh", "run.dt_s"),
+        )  # fmt: skip
         require_finite("run.start_m", self.start_m)
-        if self.n_steps > MAX_STEPS:
-            raise InputError(
-                "run.distance_m", self.distance_m,
-                f"at most {MAX_STEPS:,} time steps: distance_m / (speed {speed:g} km/h × dt_s "
-                f"{dt:g} s) is {self.n_steps:,}",
-            )  # fmt: skip
         for key, value in self.geometry.items():  # inf is meaningful here (tangent track)
             if isinstance(value, float) and math.isnan(value):
                 raise InputError(f"track.geometry.{key}", value, "a number, not NaN")
@@ -185,7 +169,7 @@ class Case:
 
     @property
     def n_steps(self) -> int:
-        return max(1, round(self.distance_m / (self.speed_m_per_s * self.dt_s)))
+        return require_time_steps(self.distance_m, self.speed_kmh, self.dt_s)
 
     def with_formulation(self, formulation: str | None) -> Case:
         """The case with another formulation (its options kept only if it is the same, else

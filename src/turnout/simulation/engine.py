@@ -385,13 +385,23 @@ def _label_carried(rec: Recording, track: TrackFormulation, names: tuple[str, ..
     rec.pair_body[:n][empty] = slots[empty]
 
 
+def record_bytes(n_steps: int, every: int, n_wheels: int, n_dofs: int) -> int:
+    """Memory [bytes] of the record of a run of ``n_steps`` recording every ``every``-th step
+    with ``n_wheels`` wheels and ``n_dofs`` vehicle dofs (what :func:`_recording` allocates),
+    known before the run."""
+    per_row = sum(a.nbytes for a in _arrays(1, n_wheels, n_dofs)[:-1])
+    return per_row * (n_steps // every + 3)
+
+
 def _recording(rows: int, st: LoopState) -> Recording:
-    rows += 2
-    n_w = st.wheel_x.size
+    return _arrays(rows + 2, st.wheel_x.size, st.q.size)
+
+
+def _arrays(rows: int, n_w: int, n_q: int) -> Recording:
     return Recording(
         np.zeros(rows), np.zeros(rows), np.zeros((rows, n_w)), np.zeros((rows, n_w)),
         np.zeros((rows, n_w)), np.zeros((rows, n_w, 2)), np.zeros((rows, n_w, 2)),
-        np.zeros((rows, n_w, 2, 3)), np.zeros((rows, n_w, 2)), np.zeros((rows, st.q.size)),
+        np.zeros((rows, n_w, 2, 3)), np.zeros((rows, n_w, 2)), np.zeros((rows, n_q)),
         np.zeros((rows, n_w), np.int64), np.zeros((rows, n_w, 2)), np.zeros((rows, n_w, 2)),
         np.zeros((rows, 2 * n_w), np.int64), np.zeros((rows, n_w, 2, 2)), np.zeros(1, np.int64),
     )  # fmt: skip
@@ -408,4 +418,4 @@ def _record(
     )  # fmt: skip
 
 
-__all__ = ["Loop", "Record"]
+__all__ = ["Loop", "Record", "record_bytes"]

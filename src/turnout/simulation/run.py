@@ -11,6 +11,7 @@ track.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -34,7 +35,7 @@ from turnout.fe.model import FEModel
 from turnout.model import load_model
 from turnout.model.registry import design_from
 from turnout.simulation.case import Case
-from turnout.simulation.engine import Loop, Record
+from turnout.simulation.engine import Loop, Record, record_bytes
 from turnout.simulation.irregularity import irregularity_rows
 from turnout.simulation.pairs import ContactTables
 from turnout.simulation.rails import RouteRails
@@ -42,6 +43,7 @@ from turnout.track.base import TrackFormulation
 from turnout.track.corunning_section import SectionSlots
 from turnout.track.moving_load import route_for
 from turnout.track.registry import build_formulation
+from turnout.validation import MAX_RESULT_BYTES, require_result_size
 from turnout.vehicle import TrackGeometry, VehicleModel, load_vehicle
 
 FloatArray = NDArray[np.float64]
@@ -69,11 +71,12 @@ class RunParts:
 def build_simulation(case: Case, track: TrackFormulation | None = None) -> RunParts:
     """Model, vehicle, route, contact tables and track formulation of ``case`` (``track`` if
     given)."""
-    model = load_model(case.model, case.model_set)
     geometry = _vehicle_geometry(case)
     vehicle = VehicleModel.from_parameters(
         load_vehicle(case.vehicle, case.vehicle_set or None), case.speed_m_per_s, geometry
     )
+    _check_record_size(case, vehicle)
+    model = load_model(case.model, case.model_set)
     wheel, rail = profiles_of(case)
     layout = Layout()
     reach = _reach(case, vehicle)
@@ -102,6 +105,19 @@ def section_slots(case: Case) -> SectionSlots:
     )  # fmt: skip
     reach = _reach(case, vehicle)
     return rails.section_slots(rails.section_grid(model, reach))
+
+
+def _check_record_size(case: Case, vehicle: VehicleModel) -> None:
+    """The run's record within :data:`~turnout.validation.MAX_RESULT_BYTES`, checked before
+    the model is built (``output.every`` = 1 over millions of steps would fill the memory
+    after hours)."""
+    n_wheels, n = 2 * int(vehicle.axle_offsets.size), case.n_steps
+    nbytes = record_bytes(n, case.every, n_wheels, vehicle.n_dofs)
+    fits = math.ceil(case.every * nbytes / MAX_RESULT_BYTES)
+    require_result_size(
+        "output.every", case.every, nbytes,
+        f"recording every {case.every} of {n:,} time steps", f"output.every ≥ {fits} fits",
+    )  # fmt: skip
 
 
 def _check_on_rails(case: Case, vehicle: VehicleModel, rails: RouteRails) -> None:

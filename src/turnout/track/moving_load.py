@@ -94,6 +94,15 @@ class MovingLoadRun:
         return self.cpu_s / simulated if simulated > 0 else float("nan")
 
 
+def moving_load_bytes(steps: int, n_axles: int) -> int:
+    """Memory [bytes] a :func:`run_moving_loads` of ``steps`` steps with ``n_axles`` axles
+    holds at its end: per step and wheel the (y, z) displacement twice (the list of steps,
+    then the array) and the rail's name in a list, per step an array's and a list's overhead
+    and the time and position (measured with tracemalloc: 553 bytes a step for 4 axles)."""
+    n_wheels = 2 * n_axles
+    return (steps + 1) * (230 + 40 * n_wheels)
+
+
 def run_moving_loads(
     track: TrackFormulation,
     route: Route,
