@@ -224,3 +224,32 @@ def test_a_value_of_the_wrong_type_in_a_case_file_is_one_error(
     with pytest.raises(InputError) as error:
         load_case(path)
     assert error.value.parameter == f"{path}: {parameter}"
+
+
+def test_input_files_in_a_case_are_found_beside_it(tmp_path: Path, monkeypatch) -> None:
+    """A profile (or vehicle, or design) named in a case is relative to the case file, not to
+    the working directory (item 13); absolute paths and built-in names are kept, the output
+    stays relative to where one runs."""
+    from dataclasses import replace
+
+    from turnout.simulation.case import load_case
+    from turnout.simulation.run import profiles_of
+
+    data = Path(turnout.__file__).parent / "contact" / "data"
+    folder = tmp_path / "study"
+    (folder / "profiles").mkdir(parents=True)
+    (folder / "profiles" / "wheel.prw").write_bytes((data / "MBench_S1002_v3.prw").read_bytes())
+    (folder / "case.toml").write_text(
+        '[vehicle]\nname = "manchester"\n[track]\nmodel = "plain-line"\n'
+        '[contact]\nwheel_profile = "profiles/wheel.prw"\n'
+        f'rail_profile = "{data}/MBench_UIC60_v3.prr"\n'
+        '[output]\npath = "results/run.nc"\n'
+    )
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    case = load_case(Path("..") / "study" / "case.toml")
+    assert Path(case.wheel_profile).resolve() == (folder / "profiles" / "wheel.prw").resolve()
+    assert case.rail_profile == f"{data}/MBench_UIC60_v3.prr"
+    assert (case.vehicle, case.model, case.output) == ("manchester", "plain-line", "results/run.nc")
+    assert profiles_of(replace(case, rail_profile=""))[0].kind == "wheel"  # read from there

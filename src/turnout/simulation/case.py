@@ -40,7 +40,9 @@
 
 Every key is checked: an unknown one is an error naming it and the nearest known key. The
 options are the formulation's typed options (:mod:`turnout.track.options`): ``Case.options``
-holds them as such, made from a table (or keywords) by the same check.
+holds them as such, made from a table (or keywords) by the same check. Input files (a vehicle
+or design TOML, an Abaqus deck, the profiles) are found relative to the case file, the output
+relative to the working directory.
 """
 
 from __future__ import annotations
@@ -54,6 +56,7 @@ from typing import Any
 
 from turnout.contact.model import TANGENTIAL_MODELS, TRACTION_BOUNDS
 from turnout.errors import InputError
+from turnout.model.registry import GENERATORS
 from turnout.track.options import FormulationOptions
 from turnout.track.registry import FORMULATIONS, options_for
 from turnout.validation import (
@@ -65,6 +68,7 @@ from turnout.validation import (
     set_validated,
     unknown_key,
 )
+from turnout.vehicle.parameters import BUILT_IN_VEHICLES
 
 ROUTE_NAMES = ("through", "diverging")
 IRREGULARITY_KINDS = ("cosine-dip", "dipped-joint")
@@ -231,6 +235,9 @@ _GEOMETRY_KEYS = (
 )
 
 
+_BUILT_IN = {"name": BUILT_IN_VEHICLES, "model": tuple(GENERATORS)}
+"""Values of the input-file keys that are names, not files."""
+
 _FIELD_TYPES = {f.name: str(f.type) for f in fields(Case)}
 """Each case field's declared type, as text (``float``, ``str``, ``dict[str, Any]``, …)."""
 
@@ -281,6 +288,27 @@ def case_from_dict(data: dict[str, Any], source: str = "") -> Case:
     return Case(**kwargs)
 
 
+_INPUT_FILES = {"vehicle": ("name",), "track": ("model",),
+                "contact": ("wheel_profile", "rail_profile")}  # fmt: skip
+"""The keys of a case that may name input files."""
+
+
+def _resolve_inputs(data: dict[str, Any], folder: Path) -> None:
+    """Input files named in a case, relative to the case file's ``folder`` (so a case runs the
+    same from any working directory; absolute paths and built-in names are kept). The output
+    path stays relative to the working directory: results go where the user runs."""
+    for table, keys in _INPUT_FILES.items():
+        content = data.get(table)
+        if not isinstance(content, dict):
+            continue  # not a table: named later, by case_from_dict
+        for key in keys:
+            value = content.get(key)
+            if not isinstance(value, str) or not value or value in _BUILT_IN.get(key, ()):
+                continue  # a built-in name, or a wrong type (named later)
+            path = Path(value).expanduser()
+            content[key] = str(path if path.is_absolute() else folder / path)
+
+
 def load_case(path: str | Path) -> Case:
     """Read a case TOML file (the module docstring lists its keys).
 
@@ -298,6 +326,7 @@ def load_case(path: str | Path) -> Case:
         raise InputError("case", str(path), f"valid TOML ({error})") from None
     if not data:  # would run the 22,500-step default case without a word
         raise InputError("case", str(path), "a case TOML file with at least one table ([track], …)")
+    _resolve_inputs(data, path.absolute().parent)
     try:
         return case_from_dict(data, str(path))
     except InputError as error:
