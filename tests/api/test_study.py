@@ -124,3 +124,26 @@ def test_bad_executors_and_an_unreachable_scheduler(tmp_path):
     with pytest.raises(InputError, match=r"scheduler.*running Dask scheduler"):
         study.run(scheduler="tcp://127.0.0.1:9")  # the discard port: nothing listens
     assert not list(tmp_path.iterdir())  # nothing ran
+
+
+def test_the_route_cases_ship_with_the_package(tmp_path, monkeypatch):
+    """``turnout compare`` run outside the repository found no case ("--route = 'through' is
+    not allowed", issue 14 item 13): the cases are package data, and the repository's
+    ``cases/`` is the same folder (one place)."""
+    from importlib import resources
+
+    from typer.testing import CliRunner
+
+    from turnout.cli import app
+
+    shipped = Path(str(resources.files("turnout") / "cases"))
+    assert {p.name for p in shipped.glob("*.toml")} >= {"through-160.toml", "diverging-80.toml"}
+    assert (REPO / "cases").resolve() == shipped.resolve()
+    monkeypatch.chdir(tmp_path)
+    study = turnout.Study.comparison("both", ["fe"], [], out=tmp_path / "out")
+    assert [Path(t.case.source).parent for t in study.tasks] == [shipped, shipped]
+    # the command gets as far as the runs: its workers are checked after the plan is made
+    args = ["compare", "--route", "both", "--formulations", "fe", "--cutoffs", "",
+            "--executor", "serial", "--workers", "2", "--out", str(tmp_path / "out")]  # fmt: skip
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 2 and "executor" in result.stderr, result.output

@@ -23,6 +23,7 @@ import os
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -47,7 +48,9 @@ is also the pair of the 3 % target); 250 Hz, to show whether the correction brin
 peaks within reach of a low cut-off. Not 100 Hz (the crossing impact near 1 kHz is not a
 quasi-static effect a static correction could restore) nor 1 kHz (between 750 Hz and 2 kHz,
 which change by < 3 %): four runs of the crossing panel instead of six (~7 CPU s each)."""
-CASES = Path("cases")
+CASES = Path(str(resources.files("turnout") / "cases"))
+"""The route cases, shipped with the package (the repository's ``cases/`` links to them), so
+``turnout compare`` finds them from any working directory."""
 CUTOFF_START_M = 40.0
 CUTOFF_DISTANCE_M = 10.0
 """The cut-off study's stretch (leading axle from 40 m to 50 m): the crossing panel, where
