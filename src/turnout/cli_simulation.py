@@ -56,6 +56,10 @@ def run_case(
         cs.emit_json(summary)
     else:
         cs.print_table("Run", [(k, v) for k, v in summary.items() if k != "output"], [path])
+    if result.stopped:  # a failure, its partial result kept for a look at where and why
+        from turnout.errors import TurnoutError
+
+        raise TurnoutError(f"{result.stopped} (what it computed is in {path})")
     if not result.complete:
         raise typer.Exit(130)
 

@@ -70,8 +70,15 @@ class Result:
     # -- what the attributes say ------------------------------------------------------------
     @property
     def complete(self) -> bool:
-        """Whether the run went the whole distance (False: interrupted, Ctrl-C)."""
+        """Whether the run went the whole distance (False: interrupted, Ctrl-C, or
+        :attr:`stopped`)."""
         return bool(int(self.dataset.attrs.get("complete", 0)))
+
+    @property
+    def stopped(self) -> str:
+        """Why the run ended early by itself ('' if it did not): its rails stopped carrying
+        the vehicle (:class:`~turnout.simulation.weight.WeightWatch`)."""
+        return str(self.dataset.attrs.get("stopped", ""))
 
     @property
     def cpu_s_per_simulated_s(self) -> float:
@@ -102,6 +109,7 @@ class Result:
         """Key figures: complete, steps, CPU s per simulated s, largest and static Q [N]."""
         return {
             "complete": self.complete,
+            **({"stopped": self.stopped} if self.stopped else {}),
             "steps": int(self.dataset.attrs.get("steps", 0)),
             "cpu_s_per_simulated_s": self.cpu_s_per_simulated_s,
             "max_Q_N": self.max_Q(),

@@ -110,7 +110,9 @@ class Simulation:
         self, progress: ProgressArgument = None, *, attrs: Mapping[str, Any] | None = None
     ) -> Result:
         """Run from static equilibrium over the case's distance; the :class:`Result` (Ctrl-C
-        ends it early: ``result.complete`` is then False).
+        ends it early: ``result.complete`` is then False; so do rails that stop carrying the
+        vehicle, and ``result.stopped`` says why). A static start whose wheels do not carry
+        the vehicle is a :class:`~turnout.simulation.weight.WeightNotCarriedError`.
 
         ``progress``: None (silent), True (a bar on a terminal, lines with the time left
         otherwise: :mod:`turnout.progress`) or a callable ``progress(done, total)``; ``attrs``

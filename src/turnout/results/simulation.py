@@ -115,6 +115,7 @@ def simulation_dataset(
         "cpu_s_per_simulated_s": record.cpu_s / simulated if simulated > 0 else float("nan"),
         "steps": record.steps_done,
         "complete": int(record.complete),
+        "stopped": record.stopped,  # why it ended early by itself ("" if it did not)
         "contact_iterations_per_step": record.contact_iterations / max(record.steps_done, 1),
         "steps_outside_contact_table": record.outside_table,
         **(extra or {}),

@@ -44,6 +44,7 @@ from turnout.simulation.loop import (
 from turnout.simulation.newton import newton_work
 from turnout.simulation.pairs import ContactTables
 from turnout.simulation.rails import RouteRails
+from turnout.simulation.weight import WeightWatch, check_start
 from turnout.track.base import (
     KERNEL_NOT_PREPARED,
     POINTS_PER_WHEELSET,
@@ -64,7 +65,8 @@ BLOCK_STEPS = 500
 class Record:
     """What a run recorded: its :class:`Recording` (``arrays``, whose fields read as the
     record's own: ``record.Q``), the route's body ``names`` the indices refer to, and the
-    run's facts."""
+    run's facts; ``stopped`` says why a run ended early by itself (its rails stopped carrying
+    the vehicle: :class:`~turnout.simulation.weight.WeightWatch`), '' otherwise."""
 
     arrays: Recording
     names: tuple[str, ...]
@@ -73,6 +75,7 @@ class Record:
     steps_done: int = 0
     contact_iterations: int = 0
     outside_table: int = 0
+    stopped: str = ""
 
     def __getattr__(self, name: str) -> Any:
         if name == "arrays":  # not set yet (copy, pickle)
@@ -286,6 +289,7 @@ class Loop:
         st.q[:] = state.q
         st.qd[:] = 0.0
         self._contact(st.rail_u)
+        check_start(vehicle, float(st.clock[1]), st.wheel_total[:, T_Q], loads)
         cand = st.cand.reshape(loads.size, 4, N_CAND)
         radius = np.einsum("wk,wk->w", cand[:, :, C_N], cand[:, :, C_RADIUS])
         radius /= np.maximum(cand[:, :, C_N].sum(axis=1), 1e-300)
@@ -332,9 +336,13 @@ class Loop:
     def run(self, progress: Callable[[int, int], None] | None = None) -> Record:
         """Start from static equilibrium and step ``n_steps`` times in compiled blocks,
         recording every ``every``-th step; Ctrl-C (between blocks) ends the run early with
-        what was computed so far, flagged incomplete."""
+        what was computed so far, flagged incomplete, and so do rails that stop carrying the
+        vehicle (the record's ``stopped`` says why)."""
         self.start()
         n = self.n_steps
+        x0 = float(self.state.clock[1])
+        watch = WeightWatch(self.vehicle, (x0, x0 + n * self.vehicle.speed * self.dt))
+        stopped = ""
         rec = _recording(n // self.every + 1, self.state)
         record(self.state, rec)  # the static start
         st, lk, track = self.state, self.kernel, self.track
@@ -356,9 +364,12 @@ class Loop:
                     self._prepare(float(st.clock[1]), float(st.clock[1]) + 0.01)
                     continue
                 self._check(status)
+                stopped = watch.check(rec)
+                if stopped:
+                    break
                 if progress is not None:
                     progress(done, n)
-            complete = True
+            complete = not stopped
         except KeyboardInterrupt:
             complete = False
         finally:
@@ -366,7 +377,7 @@ class Loop:
         if done % self.every != 0:
             record(st, rec)  # the last step done
         _label_carried(rec, track, self.rails.names)
-        return _record(rec, self.rails.names, cpu_s, complete, st)
+        return _record(rec, self.rails.names, cpu_s, complete, st, stopped)
 
 
 def _label_carried(rec: Recording, track: TrackFormulation, names: tuple[str, ...]) -> None:
@@ -408,13 +419,19 @@ def _arrays(rows: int, n_w: int, n_q: int) -> Recording:
 
 
 def _record(
-    rec: Recording, names: tuple[str, ...], cpu_s: float, complete: bool, st: LoopState
+    rec: Recording,
+    names: tuple[str, ...],
+    cpu_s: float,
+    complete: bool,
+    st: LoopState,
+    stopped: str = "",
 ) -> Record:
     n = int(rec.filled[0])
     arrays = Recording._make([*(a[:n].copy() for a in rec[:-1]), np.array([n])])
     return Record(
         arrays, names, cpu_s, complete, steps_done=int(st.counters[STEPS]),
         contact_iterations=int(st.counters[ITERATIONS]), outside_table=int(st.counters[OUTSIDE]),
+        stopped=stopped,
     )  # fmt: skip
 
 

@@ -39,6 +39,7 @@ from turnout.simulation.engine import Loop, Record, record_bytes
 from turnout.simulation.irregularity import irregularity_rows
 from turnout.simulation.pairs import ContactTables
 from turnout.simulation.rails import RouteRails
+from turnout.simulation.weight import check_curving
 from turnout.track.base import TrackFormulation
 from turnout.track.corunning_section import SectionSlots
 from turnout.track.moving_load import route_for
@@ -76,6 +77,7 @@ def build_simulation(case: Case, track: TrackFormulation | None = None) -> RunPa
         load_vehicle(case.vehicle, case.vehicle_set or None), case.speed_m_per_s, geometry
     )
     _check_record_size(case, vehicle)
+    check_curving(vehicle, _reach(case, vehicle), case.speed_kmh)
     model = load_model(case.model, case.model_set)
     wheel, rail = profiles_of(case)
     layout = Layout()
