@@ -56,6 +56,10 @@ def run_case(
         cs.emit_json(summary)
     else:
         cs.print_table("Run", [(k, v) for k, v in summary.items() if k != "output"], [path])
+    if result.stopped:  # a failure, its partial result kept for a look at where and why
+        from turnout.errors import TurnoutError
+
+        raise TurnoutError(f"{result.stopped} (what it computed is in {path})")
     if not result.complete:
         raise typer.Exit(130)
 
@@ -95,16 +99,17 @@ def compare(
     ] = None,
     workers: Annotated[
         int | None,
-        typer.Option(help="Local Dask workers (default: one per core; 0: serial, here)."),
+        typer.Option(help="Local Dask workers, >= 1 (default: one per core)."),
     ] = None,
     out: Annotated[Path, typer.Option("--out", file_okay=False)] = Path("results"),
     json_: JsonOption = False,
 ) -> None:
     """Run the formulations side by side on Dask and write results/report.html."""
     from turnout.api.study import Study
+    from turnout.errors import InputError
 
-    if workers == 0:  # the former way of saying "no cluster"
-        executor, workers = "serial", None
+    if workers is not None and workers < 1:  # before any case is read or cluster started
+        raise InputError("--workers", workers, "≥ 1 worker processes (--executor serial: none)")
     study = Study.comparison(
         route, cs.names(formulations), cs.frequencies("--cutoffs", cutoffs), quick=quick, out=out
     )

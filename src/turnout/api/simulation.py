@@ -17,7 +17,7 @@ from typing import Any
 
 from turnout import cache
 from turnout.api.result import Result
-from turnout.errors import TurnoutError
+from turnout.errors import InputError, TurnoutError
 from turnout.fe.model import FEModel
 from turnout.progress import Progress, ProgressArgument, reporting
 from turnout.results.simulation import dofs_attributes, simulation_dataset
@@ -87,10 +87,15 @@ class Simulation:
     ) -> None:
         resolved = case if isinstance(case, Case) else load_case(case)
         resolved = resolved.with_formulation(formulation)
-        if distance_m is not None:
-            resolved = replace(resolved, distance_m=distance_m)
-        self.case: Case = resolved.with_options(**options)
-        self._parts = _build(self.case)
+        try:
+            if distance_m is not None:
+                resolved = replace(resolved, distance_m=distance_m)
+            self.case: Case = resolved.with_options(**options)
+            self._parts = _build(self.case)
+        except InputError as error:  # the keyword given here, not the case's key, is named
+            if distance_m is None or error.parameter != "run.distance_m":
+                raise
+            raise InputError("distance_m", error.value, error.allowed) from None
         self._ran = False
         self._closed = False
 
@@ -108,7 +113,9 @@ class Simulation:
         self, progress: ProgressArgument = None, *, attrs: Mapping[str, Any] | None = None
     ) -> Result:
         """Run from static equilibrium over the case's distance; the :class:`Result` (Ctrl-C
-        ends it early: ``result.complete`` is then False).
+        ends it early: ``result.complete`` is then False; so do rails that stop carrying the
+        vehicle, and ``result.stopped`` says why). A static start whose wheels do not carry
+        the vehicle is a :class:`~turnout.simulation.weight.WeightNotCarriedError`.
 
         ``progress``: None (silent), True (a bar on a terminal, lines with the time left
         otherwise: :mod:`turnout.progress`) or a callable ``progress(done, total)``; ``attrs``

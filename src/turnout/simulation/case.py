@@ -41,7 +41,9 @@
 
 Every key is checked: an unknown one is an error naming it and the nearest known key. The
 options are the formulation's typed options (:mod:`turnout.track.options`): ``Case.options``
-holds them as such, made from a table (or keywords) by the same check.
+holds them as such, made from a table (or keywords) by the same check. Input files (a vehicle
+or design TOML, an Abaqus deck, the profiles) are found relative to the case file, the output
+relative to the working directory.
 """
 
 from __future__ import annotations
@@ -55,6 +57,7 @@ from typing import Any
 
 from turnout.contact.model import NORMAL_MODELS, TANGENTIAL_MODELS, TRACTION_BOUNDS
 from turnout.errors import InputError
+from turnout.model.registry import GENERATORS
 from turnout.track.options import FormulationOptions
 from turnout.track.registry import FORMULATIONS, options_for
 from turnout.validation import (
@@ -62,18 +65,14 @@ from turnout.validation import (
     require_finite,
     require_positive,
     require_positive_int,
+    require_time_steps,
     set_validated,
     unknown_key,
 )
+from turnout.vehicle.parameters import BUILT_IN_VEHICLES
 
 ROUTE_NAMES = ("through", "diverging")
 IRREGULARITY_KINDS = ("cosine-dip", "dipped-joint")
-MAX_SPEED_KMH = 400.0
-DT_RANGE_S = (1e-7, 1e-4)
-"""Time steps allowed: the contact needs ≲ 1e-4 s; below 1e-7 s a run never ends."""
-MAX_STEPS = 10_000_000
-"""The most time steps a run may take (100 s simulated at dt = 1e-5 s: far beyond any model's
-length, and hours of CPU): more is a mistake in distance, speed or time step (issue 14)."""
 
 
 @dataclass(frozen=True)
@@ -143,22 +142,11 @@ class Case:
             self, "options", options_for(self.formulation, self.options, "track.options.")
         )
         require_choice("track.route", self.route, ROUTE_NAMES)
-        speed = require_positive("run.speed_kmh", self.speed_kmh)
-        if speed > MAX_SPEED_KMH:
-            raise InputError("run.speed_kmh", self.speed_kmh, f"0 < speed ≤ {MAX_SPEED_KMH} km/h")
-        dt = require_positive("run.dt_s", self.dt_s)
-        if not DT_RANGE_S[0] <= dt <= DT_RANGE_S[1]:
-            raise InputError(
-                "run.dt_s", self.dt_s, f"{DT_RANGE_S[0]:g} s ≤ dt ≤ {DT_RANGE_S[1]:g} s"
-            )
-        require_positive("run.distance_m", self.distance_m)
+        require_time_steps(
+            self.distance_m, self.speed_kmh, self.dt_s,
+            ("run.distance_m", "run.speed_kmh", "run.dt_s"),
+        )  # fmt: skip
         require_finite("run.start_m", self.start_m)
-        if self.n_steps > MAX_STEPS:
-            raise InputError(
-                "run.distance_m", self.distance_m,
-                f"at most {MAX_STEPS:,} time steps: distance_m / (speed {speed:g} km/h × dt_s "
-                f"{dt:g} s) is {self.n_steps:,}",
-            )  # fmt: skip
         for key, value in self.geometry.items():  # inf is meaningful here (tangent track)
             if isinstance(value, float) and math.isnan(value):
                 raise InputError(f"track.geometry.{key}", value, "a number, not NaN")
@@ -188,7 +176,7 @@ class Case:
 
     @property
     def n_steps(self) -> int:
-        return max(1, round(self.distance_m / (self.speed_m_per_s * self.dt_s)))
+        return require_time_steps(self.distance_m, self.speed_kmh, self.dt_s)
 
     def with_formulation(self, formulation: str | None) -> Case:
         """The case with another formulation (its options kept only if it is the same, else
@@ -251,6 +239,9 @@ _GEOMETRY_KEYS = (
 )
 
 
+_BUILT_IN = {"name": BUILT_IN_VEHICLES, "model": tuple(GENERATORS)}
+"""Values of the input-file keys that are names, not files."""
+
 _FIELD_TYPES = {f.name: str(f.type) for f in fields(Case)}
 """Each case field's declared type, as text (``float``, ``str``, ``dict[str, Any]``, …)."""
 
@@ -301,6 +292,27 @@ def case_from_dict(data: dict[str, Any], source: str = "") -> Case:
     return Case(**kwargs)
 
 
+_INPUT_FILES = {"vehicle": ("name",), "track": ("model",),
+                "contact": ("wheel_profile", "rail_profile")}  # fmt: skip
+"""The keys of a case that may name input files."""
+
+
+def _resolve_inputs(data: dict[str, Any], folder: Path) -> None:
+    """Input files named in a case, relative to the case file's ``folder`` (so a case runs the
+    same from any working directory; absolute paths and built-in names are kept). The output
+    path stays relative to the working directory: results go where the user runs."""
+    for table, keys in _INPUT_FILES.items():
+        content = data.get(table)
+        if not isinstance(content, dict):
+            continue  # not a table: named later, by case_from_dict
+        for key in keys:
+            value = content.get(key)
+            if not isinstance(value, str) or not value or value in _BUILT_IN.get(key, ()):
+                continue  # a built-in name, or a wrong type (named later)
+            path = Path(value).expanduser()
+            content[key] = str(path if path.is_absolute() else folder / path)
+
+
 def load_case(path: str | Path) -> Case:
     """Read a case TOML file (the module docstring lists its keys).
 
@@ -318,6 +330,7 @@ def load_case(path: str | Path) -> Case:
         raise InputError("case", str(path), f"valid TOML ({error})") from None
     if not data:  # would run the 22,500-step default case without a word
         raise InputError("case", str(path), "a case TOML file with at least one table ([track], …)")
+    _resolve_inputs(data, path.absolute().parent)
     try:
         return case_from_dict(data, str(path))
     except InputError as error:
