@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 import scipy.sparse.linalg as spla
 
-from turnout.analysis.receptance import frequency_grid, receptance
+from turnout.analysis.receptance import MAX_FREQUENCIES, frequency_grid, receptance
 from turnout.analysis.static import static_deflection
 from turnout.design import Ballast, PlainLineDesign, RailPad
 from turnout.design.sections import rail_60e1, sleeper_concrete
@@ -233,6 +233,10 @@ def test_frequency_grid_and_inputs(track):
             frequency_grid(*args)
     with pytest.raises(InputError, match="spacing"):
         frequency_grid(1.0, 2.0, 3, spacing="octave")
+    # 10¹² frequencies asked for 7 TiB (a MemoryError): refused with the limit (issue 14)
+    with pytest.raises(InputError, match=r"n = 1000000000000 .*at most 100,000"):
+        frequency_grid(1.0, 2.0, 10**12)
+    assert frequency_grid(1.0, 2.0, MAX_FREQUENCIES).size == MAX_FREQUENCIES
     model, S = track
     with pytest.raises(InputError, match="frequency_hz"):
         receptance(S, points(model, [("right_rail", 15.0, "z")]), [0.0, 10.0])

@@ -118,6 +118,37 @@ def test_toml_slices(tmp_path: Path) -> None:
         read_slices(deck)  # a slice without its profile
 
 
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [
+        (
+            'name = "x"\nslice = [1, 2]\n',
+            r"bad\.toml:2: slice = \[1, 2\]: the slices are \[\[slice\]\]",
+        ),
+        ("slice = 5\n", r"bad\.toml:1: slice = 5"),
+        ('slice = ["a.prr"]\n', r"bad\.toml:1: slice = \['a\.prr'\]"),
+        ("name = 5\n[[slice]]\nposition_m = 0.0\n", r"bad\.toml:1: name must be text"),
+        ("", r"bad\.toml:1: no \[\[slice\]\] tables"),
+    ],
+)
+def test_toml_slices_of_the_wrong_type_are_one_error_naming_key_and_file(
+    tmp_path: Path, text: str, match: str
+) -> None:
+    """``slice = [1, 2]`` gave an AttributeError (issue 14, item 11)."""
+    deck = tmp_path / "bad.toml"
+    deck.write_text(text)
+    with pytest.raises(DeckError, match=match) as caught:
+        read_slices(deck)
+    assert "\n" not in str(caught.value)
+
+
+def test_toml_slices_not_utf8_name_the_file_and_line(tmp_path: Path) -> None:
+    deck = tmp_path / "latin1.toml"
+    deck.write_bytes('name = "V\xe4xel"\n'.encode("latin-1"))
+    with pytest.raises(DeckError, match=r"latin1\.toml:1: not UTF-8 text"):
+        read_slices(deck)
+
+
 # ------------------------------------------------------------------ interpolation
 @pytest.mark.parametrize("method", ["arc", "lateral"])
 def test_profile_at_vertical_shift(method: str) -> None:

@@ -8,7 +8,10 @@ import pytest
 
 from turnout.design import Ballast, BeamSection, PlainLineDesign, RailPad, rail_60e1
 from turnout.design.sections import sleeper_concrete
-from turnout.errors import InputError
+from turnout.design.track_base import MAX_MODEL_NODES
+from turnout.design.turnout import TurnoutDesign
+from turnout.errors import DeckError, InputError
+from turnout.model import load_model
 
 # ---------------------------------------------------------------------------------------------
 # defaults = the paper's Appendix (values typed in from Tables A1 and A3, in SI units)
@@ -121,6 +124,40 @@ def test_toml_missing_file_and_bad_syntax(tmp_path):
     path = write(tmp_path, "length = = 3\n", "broken.toml")
     with pytest.raises(InputError, match=r"broken\.toml"):
         PlainLineDesign.from_toml(path)
+
+
+def test_toml_that_is_not_utf8_or_a_folder_is_one_error_naming_the_file(tmp_path):
+    """Issue 14, item 11: a design saved as Latin-1 gave a UnicodeDecodeError traceback."""
+    path = tmp_path / "latin1.toml"
+    path.write_bytes("length = 30.0\n# Växel 1:15\n".encode("latin-1"))
+    with pytest.raises(
+        DeckError, match=r"latin1\.toml:2: not UTF-8 text \(byte 0xe4 at column 4\)"
+    ):
+        PlainLineDesign.from_toml(path)
+    with pytest.raises(DeckError, match=r"latin1\.toml:2: not UTF-8"):
+        load_model(str(path))
+    (tmp_path / "folder.toml").mkdir()
+    with pytest.raises(InputError, match=r"model = '.*folder\.toml' .*readable"):
+        load_model(str(tmp_path / "folder.toml"))
+
+
+@pytest.mark.parametrize(
+    ("design", "changes", "parameter"),
+    [
+        (PlainLineDesign, {"length": 1e9}, "length"),
+        (PlainLineDesign, {"sleeper_spacing": 1e-7}, "sleeper_spacing"),
+        (PlainLineDesign, {"rail_elements_per_span": 10**8}, "rail_elements_per_span"),
+        (PlainLineDesign, {"sleeper_element_length": 1e-9}, "sleeper_element_length"),
+        (TurnoutDesign, {"extension_front": 1e8}, "extension_front"),
+    ],
+)
+def test_a_design_too_big_to_mesh_is_refused_up_front(design, changes, parameter):
+    """``--set length=1e9`` ran into a MemoryError while meshing (issue 14, item 11): the model
+    size is estimated first and refused above the stated limit, naming the parameter."""
+    with pytest.raises(InputError, match=rf"^{parameter} = .*at most 1,000,000 nodes"):
+        design(**changes)
+    assert MAX_MODEL_NODES == 1_000_000
+    PlainLineDesign(length=10_000.0)  # 10 km of plain line (330,000 nodes) is a model
 
 
 def test_toml_scalar_where_table_expected(tmp_path):

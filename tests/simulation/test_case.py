@@ -10,10 +10,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from turnout.errors import InputError
+from turnout.errors import DeckError, InputError
 from turnout.simulation.case import Case, case_from_dict, load_case
 from turnout.simulation.irregularity import vertical_irregularity
 from turnout.track.options import FEOptions
+from turnout.vehicle import load_vehicle
 
 CASES = Path(__file__).parents[2] / "cases"
 
@@ -54,6 +55,21 @@ def test_bad_toml_names_the_file(tmp_path):
     path.write_text("[run\nspeed_kmh = 3")
     with pytest.raises(InputError, match=r"broken\.toml"):
         load_case(path)
+
+
+def test_a_case_or_vehicle_file_not_utf8_or_a_folder_is_one_error_naming_it(tmp_path):
+    """Issue 14, item 11: UnicodeDecodeError and IsADirectoryError tracebacks."""
+    case = tmp_path / "latin1.toml"
+    case.write_bytes('[track]\nmodel = "plain-line"\n# Växel\n'.encode("latin-1"))
+    with pytest.raises(DeckError, match=r"latin1\.toml:3: not UTF-8 text \(byte 0xe4"):
+        load_case(case)
+    (tmp_path / "folder.toml").mkdir()
+    with pytest.raises(InputError, match=r"case = '.*folder\.toml' .*readable case TOML file"):
+        load_case(tmp_path / "folder.toml")
+    vehicle = tmp_path / "vehicle.toml"
+    vehicle.write_bytes(b"[primary]\nkz = 1.2e6 # \xff\n")
+    with pytest.raises(DeckError, match=r"vehicle\.toml:2: not UTF-8"):
+        load_vehicle(str(vehicle))
 
 
 def test_cosine_dip_and_dipped_joint_shapes():

@@ -20,6 +20,10 @@ from turnout.fe.interpolation import PointMap
 from turnout.fe.solvers import DynamicStiffness
 from turnout.validation import require_positive, require_positive_int
 
+MAX_FREQUENCIES = 100_000
+"""The most frequencies of one receptance: each costs a factorisation (~1 ms on the turnout)
+and a complex value per pair of points; 10¹² would ask for terabytes (issue 14)."""
+
 
 @dataclass(frozen=True)
 class Receptance:
@@ -57,6 +61,8 @@ def frequency_grid(fmin_hz: float, fmax_hz: float, n: int, *, spacing: str = "lo
     require_positive("fmin", fmin_hz)
     require_positive("fmax", fmax_hz)
     require_positive_int("n", n)
+    if n > MAX_FREQUENCIES:
+        raise InputError("n", n, f"at most {MAX_FREQUENCIES:,} frequencies")
     if fmax_hz <= fmin_hz:
         raise InputError("fmax", fmax_hz, f"greater than fmin = {fmin_hz} Hz")
     if spacing == "log":

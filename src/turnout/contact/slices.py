@@ -64,6 +64,7 @@ from pathlib import Path
 import numpy as np
 
 from turnout.contact.profiles import DATA, Profile, read_simpack_profile
+from turnout.design.toml_io import read_utf8
 from turnout.errors import DeckError, InputError
 
 METHODS = ("arc", "lateral")
@@ -370,21 +371,31 @@ def _toml_line(text: str, occurrence: int) -> int:
     return hits[occurrence] if occurrence < len(hits) else 1
 
 
+def _key_line(text: str, key: str) -> int:
+    """Line of the first ``key = ...`` in ``text`` (1 if none is found)."""
+    pattern = re.compile(rf"^\s*{re.escape(key)}\s*=")
+    return next((i for i, line in enumerate(text.splitlines(), 1) if pattern.match(line)), 1)
+
+
 def read_slices_toml(path: str | Path) -> RailSlices:
     """Read turnout's TOML slice file (module docstring)."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise DeckError(path, 0, f"cannot read the file: {exc.strerror}") from exc
+    text = read_utf8(path, "slice file")
     try:
         deck = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         found = re.search(r"line (\d+)", str(exc))
         raise DeckError(path, int(found.group(1)) if found else 1, str(exc)) from exc
     entries = deck.get("slice")
-    if not isinstance(entries, list) or not entries:
+    if entries is None or entries == []:
         raise DeckError(path, 1, "no [[slice]] tables")
+    if not isinstance(entries, list) or not all(isinstance(e, dict) for e in entries):
+        raise DeckError(
+            path, _key_line(text, "slice"),
+            f"slice = {entries!r}: the slices are [[slice]] tables (position_m, profile)",
+        )  # fmt: skip
+    if not isinstance(deck.get("name", ""), str):
+        raise DeckError(path, _key_line(text, "name"), "name must be text in quotes")
     pairs: list[tuple[float, Profile]] = []
     features: list[list[float]] = []
     for k, entry in enumerate(entries):

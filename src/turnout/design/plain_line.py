@@ -29,6 +29,7 @@ class PlainLineDesign(TrackDesign):
     def __post_init__(self) -> None:
         super().__post_init__()
         self._require_positive("length", "sleeper_length")
+        self._require_size(("length",), self.length, 2, self.sleeper_length)
         if self.n_sleepers < 2:
             raise InputError("length", self.length, "at least two sleeper spans")
         if self.sleeper_length <= self.rail_centre_distance:

@@ -8,9 +8,29 @@ import typing
 from pathlib import Path
 from typing import Any, TypeVar
 
-from turnout.errors import InputError
+from turnout.errors import DeckError, InputError
 
 T = TypeVar("T")
+
+
+def read_utf8(path: str | Path, parameter: str, what: str = "TOML file") -> str:
+    """The text of ``path``, which TOML requires to be UTF-8. A file that cannot be read (missing,
+    a folder) is an :class:`InputError` naming ``parameter``; bytes that are not UTF-8 (a file
+    saved as Latin-1, a binary given by mistake) are a :class:`DeckError` at their line: one
+    line each, never a ``UnicodeDecodeError`` or ``IsADirectoryError``."""
+    try:
+        raw = Path(path).read_bytes()
+    except OSError as error:
+        reason = error.strerror or type(error).__name__
+        raise InputError(parameter, str(path), f"an existing, readable {what} ({reason})") from None
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as error:
+        line = raw.count(b"\n", 0, error.start) + 1
+        column = error.start - (raw.rfind(b"\n", 0, error.start) + 1) + 1
+        raise DeckError(
+            path, line, f"not UTF-8 text (byte 0x{raw[error.start]:02x} at column {column})"
+        ) from None
 
 
 def dataclass_from_dict(cls: type[T], data: dict[str, Any], where: str = "") -> T:
@@ -52,10 +72,7 @@ def load_dataclass(cls: type[T], path: str | Path) -> T:
     """Read TOML ``path`` into dataclass ``cls``."""
     path = Path(path)
     try:
-        with path.open("rb") as stream:
-            data = tomllib.load(stream)
-    except FileNotFoundError:
-        raise InputError("design file", str(path), "an existing TOML file") from None
+        data = tomllib.loads(read_utf8(path, "design file"))
     except tomllib.TOMLDecodeError as error:
         raise InputError("design file", str(path), f"valid TOML ({error})") from None
     try:

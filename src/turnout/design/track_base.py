@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Self
 
 from turnout.design.sections import Ballast, BeamSection, RailPad, rail_60e1, sleeper_concrete
 from turnout.design.toml_io import load_dataclass
+from turnout.errors import InputError
 from turnout.validation import (
     require_bool,
     require_choice,
@@ -15,6 +16,10 @@ from turnout.validation import (
     require_positive_int,
     set_validated,
 )
+
+MAX_MODEL_NODES = 1_000_000
+"""The most nodes a generated model may have (6 million dofs, gigabytes per factorisation; the
+turnout has 3,500): ``length = 1e9`` is refused here, not by a MemoryError while meshing."""
 
 ELEMENT_FORMULATIONS = ("timoshenko", "b31", "euler")
 END_TREATMENTS = ("free", "pinned", "clamped")
@@ -69,6 +74,34 @@ class TrackDesign:
         """Validate and store the design's own positive parameters."""
         for name in names:
             set_validated(self, name, require_positive(name, getattr(self, name)))
+
+    def _require_size(
+        self, lengths: tuple[str, ...], track_length: float, rails: int, sleeper_length: float
+    ) -> None:
+        """Refuse a design whose model would exceed :data:`MAX_MODEL_NODES` (an estimate from
+        ``track_length`` [m], the sum of the parameters ``lengths``, the number of ``rails`` and
+        the sleepers' length [m]) before any array is made, naming the parameter furthest
+        beyond its default in the direction of more nodes."""
+        spans = track_length / self.sleeper_spacing
+        per_span = (
+            rails * self.rail_elements_per_span + sleeper_length / self.sleeper_element_length
+        )
+        nodes = spans * (per_span + 2.0)
+        if nodes <= MAX_MODEL_NODES:
+            return
+        default = {f.name: f.default for f in fields(self) if isinstance(f.default, int | float)}
+        growth = {name: getattr(self, name) / (default[name] or 1.0) for name in lengths}
+        growth["rail_elements_per_span"] = self.rail_elements_per_span / 4.0
+        for name in ("sleeper_spacing", "sleeper_element_length"):
+            growth[name] = default[name] / getattr(self, name)
+        parameter = max(growth, key=lambda name: growth[name])
+        raise InputError(
+            parameter, getattr(self, parameter),
+            f"a model of at most {MAX_MODEL_NODES:,} nodes: this one would have about "
+            f"{nodes:,.0f} ({spans:,.0f} sleeper spans of {self.sleeper_spacing:g} m, "
+            f"{self.rail_elements_per_span} elements per span on each of {rails} rails, "
+            f"sleeper elements of {self.sleeper_element_length:g} m)",
+        )  # fmt: skip
 
     @property
     def track_centre_offset(self) -> float:

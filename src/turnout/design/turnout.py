@@ -176,6 +176,15 @@ class TurnoutDesign(TrackDesign):
         )
         for name in ("extension_front", "extension_behind", "nose_offset"):
             set_validated(self, name, require_non_negative(name, getattr(self, name)))
+        lengths = ("turnout_length", "extension_front", "extension_behind")
+        # a turnout panel carries up to eight rails on sleepers about twice as long as plain
+        # line's
+        self._require_size(
+            lengths,
+            sum(getattr(self, name) for name in lengths),
+            8,
+            2.0 * (self.gauge + self.rail_head_width + 2.0 * self.sleeper_overhang),
+        )
         if self.rail_elements_per_span % 2:
             raise InputError(
                 "rail_elements_per_span", self.rail_elements_per_span, "an even number"

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from turnout.design.plain_line import PlainLineDesign
-from turnout.design.toml_io import dataclass_from_dict
+from turnout.design.toml_io import dataclass_from_dict, read_utf8
 from turnout.design.turnout import TurnoutDesign
 from turnout.errors import InputError
 from turnout.fe.model import FEModel
@@ -44,9 +44,7 @@ def design_from(spec: str, overrides: Mapping[str, Any] | None = None) -> tuple[
     if spec.endswith(".toml"):
         path = Path(spec)
         try:
-            data = tomllib.loads(path.read_text())
-        except FileNotFoundError:
-            raise InputError("model", spec, "an existing TOML design file") from None
+            data = tomllib.loads(read_utf8(path, "model", "TOML design file"))
         except tomllib.TOMLDecodeError as error:
             raise InputError("model", spec, f"valid TOML ({error})") from None
         name = str(data.pop("model", "plain-line"))

@@ -53,6 +53,7 @@ from pathlib import Path
 from typing import Any
 
 from turnout.contact.model import TANGENTIAL_MODELS, TRACTION_BOUNDS
+from turnout.design.toml_io import read_utf8
 from turnout.errors import InputError
 from turnout.track.options import FormulationOptions
 from turnout.track.registry import FORMULATIONS, options_for
@@ -307,9 +308,7 @@ def load_case(path: str | Path) -> Case:
     """
     path = Path(path)
     try:
-        data = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise InputError("case", str(path), "an existing case TOML file") from None
+        data = tomllib.loads(read_utf8(path, "case", "case TOML file"))
     except tomllib.TOMLDecodeError as error:
         raise InputError("case", str(path), f"valid TOML ({error})") from None
     if not data:  # would run the 22,500-step default case without a word

@@ -17,6 +17,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from turnout.design.toml_io import read_utf8
 from turnout.errors import InputError
 from turnout.validation import require_non_negative, require_positive, set_validated
 from turnout.vehicle._tables import apply_overrides, dataclass_from_table
@@ -278,7 +279,7 @@ def _read(name_or_path: str | Path) -> tuple[str, str]:
         return resource.read_text(encoding="utf-8"), f"{name_or_path}.toml"
     path = Path(name_or_path)
     if path.is_file():
-        return path.read_text(encoding="utf-8"), str(path)
+        return read_utf8(path, "vehicle", "vehicle TOML file"), str(path)
     raise InputError(
         "vehicle",
         str(name_or_path),
