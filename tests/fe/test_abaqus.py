@@ -597,3 +597,115 @@ def test_a_negative_spring_is_a_deck_error(tmp_path):
         "*Spring, elset=PADK\n3, 3\n 1.2E8,", "*Spring, elset=PADK\n3, 3\n -1.2E8,"
     )
     check_error(write_foreign(tmp_path, deck), line_of(deck, "*Spring, elset=PADK"), ">= 0")
+
+
+# ---------------------------------------------------------------------- no model, no supports
+
+
+@pytest.mark.parametrize(
+    "text", ["", "\n\n", "** a comment only\n", "*HEADING\n", "*Heading\n title only\n"]
+)
+def test_an_empty_or_heading_only_deck_is_a_deck_error(tmp_path, text):
+    """Issue 14, item 11: a deck without elements was a model of no dofs, and the first
+    analysis ended in a ValueError far from the cause."""
+    path = tmp_path / "empty.inp"
+    path.write_text(text)
+    check_error(path, 0, "the deck defines no model")
+
+
+def test_nodes_without_elements_are_a_deck_error(tmp_path):
+    path = tmp_path / "nodes_only.inp"
+    path.write_text("*NODE\n1, 0., 0., 0.\n2, 1., 0., 0.\n")
+    check_error(path, 0, "no *ELEMENT")
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "marker"),
+    [
+        ("11000002, 0.3, 0., 0.", "1234567890123456789012345, 0.3, 0., 0.", "12345678901234"),
+        ("11000002, 0.3, 0., 0.", "0, 0.3, 0., 0.", "0, 0.3"),
+        ("11000002, 0.3, 0., 0.", "-5, 0.3, 0., 0.", "-5, 0.3"),
+    ],
+    ids=["25-digits", "zero", "negative"],
+)
+def test_a_node_label_outside_the_ids_is_a_deck_error_at_its_line(tmp_path, old, new, marker):
+    """A 25-digit label gave an OverflowError; zero and negative ones are no Abaqus labels."""
+    path = write_foreign(tmp_path)
+    nodes = NODES.replace(old, new)
+    (tmp_path / "nodes.inp").write_text(nodes)
+    check_error(path, line_of(nodes, marker), "outside 1", name="nodes.inp")
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "marker", "fragment"),
+    [
+        ("2, 11000002, 11000003", "1234567890123456789012345, 11000002, 11000003",
+         "1234567890123456789012345, 11000002", "element label"),
+        ("TRACK-1.RAIL_NODES, 4,4", "TRACK-1.RAIL_NODES, --4,4", "--4", "bad *BOUNDARY dof"),
+        ("TRACK-1.RAIL_NODES, 4,4", "TRACK-1.RAIL_NODES, 4,--4", "--4", "bad integer '--4'"),
+        (" 11000001, 11000003, 1", " 11000001, 911000003, 1", "911000003", "more than 10,000,000"),
+        ("density=7850.", "density=-7850.", "density=-7850.", "0 is required"),
+        (" 0.00767, 5.1e-06", " 0., 5.1e-06", "*Beam General", "area A > 0"),
+    ],
+    ids=["element-label", "first-dof", "last-dof", "generate-range", "mass", "area"],
+)  # fmt: skip
+def test_out_of_range_numbers_are_deck_errors(tmp_path, old, new, marker, fragment):
+    """Found by the fuzz test (tests/test_fuzz_decks.py): a doubled sign, a label typo that
+    would generate 900 million set members, values whose products overflow (a NaN in K)."""
+    assert old in FOREIGN
+    deck = FOREIGN.replace(old, new, 1)
+    check_error(write_foreign(tmp_path, deck), line_of(deck, marker), fragment)
+
+
+def test_a_beam_whose_matrices_overflow_is_a_deck_error_at_its_line(tmp_path):
+    """E = 1e308 on a 1 µm beam: 12 EI / L³ is beyond floating point, and K would hold inf."""
+    deck = """\
+*NODE
+1, 0., 0., 0.
+2, 1e-6, 0., 0.
+*ELEMENT, TYPE=B31, ELSET=RAIL
+7, 1, 2
+*BEAM GENERAL SECTION, ELSET=RAIL, SECTION=GENERAL, DENSITY=7850.
+0.00767, 5.1e-06, 0., 3.03e-05, 2.1e-06
+0., 0., -1.
+1e308, 4e307
+*BOUNDARY
+1, ENCASTRE
+"""
+    path = tmp_path / "stiff.inp"
+    path.write_text(deck)
+    check_error(path, line_of(deck, "7, 1, 2"), "beam element 7: its stiffness or mass overflows")
+    path.write_text(deck.replace("1e308, 4e307", "2.1e11, 8.1e10"))
+    assert np.isfinite(assemble(read_deck(path)).K.data).all()
+
+
+def test_a_deck_without_supports_is_a_deck_error(tmp_path):
+    """Issue 14, item 3: no *BOUNDARY and no bushing to ground with a stiffness: K is singular
+    in every direction (a stiffness of roundoff, 4e-8 N/m, was reported)."""
+    deck = FOREIGN[: FOREIGN.index("*Boundary")]  # the supports' ENCASTRE gone, and the rest
+    check_error(write_foreign(tmp_path, deck), 0, "the model has no supports")
+    # ground springs of zero stiffness hold nothing either
+    grounded = deck.replace(
+        "10, 11000001, 21000001\n11, 11000003, 21000002", "10, 11000001\n11, 11000003"
+    )
+    grounded = grounded.replace("Spring2,", "Spring1,").replace("3, 3\n 1.2E8,", "3\n 0.,")
+    grounded = grounded.replace(
+        "type=DASHPOT2, elset=padC\n20, 11000001, 21000001\n21, 21000002, 11000003\n",
+        "type=DASHPOT2, elset=padC\n",
+    )
+    check_error(write_foreign(tmp_path, grounded), 0, "the model has no supports")
+    model = read_deck(write_foreign(tmp_path, grounded.replace("3\n 0.,", "3\n 1.2E8,")))
+    assert model.bushings.nodes[:, 1].tolist() == [-1, -1]  # springs to ground are supports
+
+
+def test_latin1_bytes_in_a_deck_are_read_in_comments_and_an_error_in_numbers(tmp_path):
+    """Decks are ASCII; a Latin-1 comment (Abaqus/CAE on Windows) must not stop the reading,
+    a Latin-1 byte in a number is a bad number at its line."""
+    path = write_foreign(tmp_path)
+    path.write_bytes(
+        FOREIGN.replace("** A two-element", "** V\xe4xel: a two-element").encode("latin-1")
+    )
+    assert read_deck(path).n_nodes == 5
+    deck = FOREIGN.replace(" 1.2E8,", " 1.2\xb7E8,")
+    path.write_bytes(deck.encode("latin-1"))
+    check_error(path, line_of(deck, "1.2\xb7E8"), "bad number")

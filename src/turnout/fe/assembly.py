@@ -10,6 +10,7 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from turnout.design.sections import BeamSection
+from turnout.errors import InputError
 from turnout.fe.elements.beam import BeamProperties, global_beam_matrices
 from turnout.fe.elements.bushing import bushing_matrices
 from turnout.fe.model import FEModel
@@ -68,6 +69,39 @@ def beam_properties(model: FEModel) -> BeamProperties:
     )
 
 
+class BeamOverflowError(InputError):
+    """A beam whose element matrices are not finite: its section's values or its length are
+    beyond floating point (E = 1e308, a coordinate of 1e200). ``element`` is its index."""
+
+    def __init__(self, model: FEModel, element: int) -> None:
+        self.element = element
+        section = model.sections[int(model.beams.section[element])].name
+        super().__init__(
+            f"beam {element}", f"section {section}",
+            "element matrices within floating point: the section's values or the beam's "
+            "length overflow",
+        )  # fmt: skip
+
+
+def beam_matrices(model: FEModel) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """(n, 12, 12) global stiffness and mass of ``model``'s beams; a beam whose matrices are
+    not finite is a :class:`BeamOverflowError` (a NaN in K would otherwise surface as a
+    wrong answer or a warning far from its cause)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        k_beam, m_beam = global_beam_matrices(
+            model.coords,
+            model.beams.connectivity,
+            beam_properties(model),
+            model.element_formulation,
+            up=model.beams.orientation,
+            lumped_mass=model.lumped_mass,
+        )
+    finite = np.isfinite(k_beam).all(axis=(1, 2)) & np.isfinite(m_beam).all(axis=(1, 2))
+    if not finite.all():
+        raise BeamOverflowError(model, int(np.flatnonzero(~finite)[0]))
+    return k_beam, m_beam
+
+
 def assemble(model: FEModel) -> SystemMatrices:
     """Assemble M, C and K of ``model`` over its active dofs.
 
@@ -79,18 +113,16 @@ def assemble(model: FEModel) -> SystemMatrices:
     dofs = model.dofs
     n = dofs.n_dofs
     beam_dofs = dofs.element_dofs(model.beams.connectivity)
-    k_beam, m_beam = global_beam_matrices(
-        model.coords,
-        model.beams.connectivity,
-        beam_properties(model),
-        model.element_formulation,
-        up=model.beams.orientation,
-        lumped_mass=model.lumped_mass,
-    )
+    k_beam, m_beam = beam_matrices(model)
     bush_dofs = dofs.element_dofs(model.bushings.nodes)
     K = scatter(k_beam, beam_dofs, n) + scatter(
         bushing_matrices(model.bushings.stiffness), bush_dofs, n
     )
     C = scatter(bushing_matrices(model.bushings.damping), bush_dofs, n)
     M = scatter(m_beam, beam_dofs, n)
+    for name, matrix in (("stiffness", K), ("damping", C), ("mass", M)):
+        if not np.all(np.isfinite(matrix.data)):  # finite values whose sum overflows
+            raise InputError(
+                "model", model.name, f"a {name} matrix within floating point (its sum overflows)"
+            )
     return SystemMatrices(M=M.tocsc(), C=C.tocsc(), K=K.tocsc())

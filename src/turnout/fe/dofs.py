@@ -34,7 +34,7 @@ class DofMap:
         rows = np.asarray(connectivity)
         table = np.vstack([self.index, np.full((1, 6), -1, dtype=np.int64)])
         # row -1 (ground) picks the appended all-constrained row
-        return table[rows].reshape(rows.shape[0], -1)
+        return table[rows].reshape(rows.shape[0], 6 * rows.shape[1])
 
     def node_dof(self, row: int, component: int) -> int:
         return int(self.index[row, component])

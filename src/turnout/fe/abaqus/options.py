@@ -93,10 +93,12 @@ def orientation_axes(kw: Keyword) -> np.ndarray:
         raise kw.where.error("*ORIENTATION needs the points a and b")
     values = numbers_of(lines[0], 6, "a, b[, c]")
     origin = np.array(values[6:9] if len(values) >= 9 else [0.0, 0.0, 0.0])
-    a, b = np.array(values[0:3]) - origin, np.array(values[3:6]) - origin
-    e1 = a / np.linalg.norm(a) if np.linalg.norm(a) > 0 else a
-    e3 = np.cross(e1, b)
-    if not np.linalg.norm(e1) > 0 or not np.linalg.norm(e3) > 0:
+    with np.errstate(over="ignore", invalid="ignore"):  # points of 1e300 overflow: no plane
+        a, b = np.array(values[0:3]) - origin, np.array(values[3:6]) - origin
+        a, b = (v / np.abs(v).max() if np.abs(v).max() > 0 else v for v in (a, b))  # directions
+        e1 = a / np.linalg.norm(a) if np.linalg.norm(a) > 0 else a
+        e3 = np.cross(e1, b)
+    if not (np.all(np.isfinite(e3)) and np.linalg.norm(e1) > 0 and np.linalg.norm(e3) > 0):
         raise lines[0].where.error("*ORIENTATION points a and b do not span a plane")
     e3 = e3 / np.linalg.norm(e3)
     axes = np.array([e1, np.cross(e3, e1), e3])

@@ -39,7 +39,16 @@ from turnout.fe.abaqus.raw import (
     Ref,
     Scope,
 )
-from turnout.fe.abaqus.syntax import DataLine, Keyword, Where, integer, normalise_name, number
+from turnout.fe.abaqus.syntax import (
+    DataLine,
+    Keyword,
+    Where,
+    integer,
+    is_label,
+    label_number,
+    normalise_name,
+    number,
+)
 
 BEAM_TYPES = {"B31": "b31", "B31H": "b31", "B33": "euler", "B33H": "euler"}
 """Beam element types read, and the turnout formulation nearest to each."""
@@ -64,6 +73,9 @@ UNSUPPORTED = {
     "NFILL", "NGEN", "NMAP", "NONSTRUCTURAL MASS", "RIGID BODY", "ROTARY INERTIA",
     "SHEAR CENTER", "SYSTEM", "TIE", "TRANSFORM",
 }  # fmt: skip
+
+MAX_GENERATED = 10_000_000
+"""The most labels one GENERATE line may give (a typo in a label must not fill the memory)."""
 
 BOUNDARY_SHORTHAND = {
     "ENCASTRE": (1, 2, 3, 4, 5, 6),
@@ -228,7 +240,7 @@ class DeckParser:
 
     def _node_ref(self, text: str, where: Where) -> Ref:
         scope, label = self._split_instance(text, where)
-        return scope.name, integer(label, where, "a node label")
+        return scope.name, label_number(label, where, "node label")
 
     # ------------------------------------------------------------------ nodes, elements, sets
     def _kw_node(self, kw: Keyword) -> None:
@@ -239,7 +251,7 @@ class DeckParser:
         for line in kw.data:
             if not line.fields or not line.fields[0]:
                 raise line.where.error("*NODE data line without a node label")
-            label = integer(line.fields[0], line.where, "*NODE label")
+            label = label_number(line.fields[0], line.where, "*NODE label")
             xyz = [
                 number(f, line.where, "*NODE coordinates") if f else 0.0 for f in line.fields[1:4]
             ]
@@ -262,7 +274,7 @@ class DeckParser:
         fewest, most = ELEMENT_NODES[etype]
         elset = self._set(self._scope.elsets, kw.get("ELSET"), kw.where)
         for fields, where in _joined_element_lines(kw.data, fewest):
-            label = integer(fields[0], where, "element label")
+            label = label_number(fields[0], where, "element label")
             nodes: list[Ref | None] = [
                 self._node_ref(f, where) if f else None for f in fields[1 : 1 + most]
             ]
@@ -322,8 +334,13 @@ class DeckParser:
                 values = [integer(f, line.where, f"*{kw.name}, GENERATE") for f in fields]
                 if len(values) not in (2, 3) or (len(values) == 3 and values[2] <= 0):
                     raise line.where.error("GENERATE needs first, last[, increment > 0]")
-                first, last = values[0], values[1]
+                first, last = (label_number(f, line.where, "GENERATE label") for f in fields[:2])
                 step = values[2] if len(values) == 3 else 1
+                if (last - first) // step + 1 > MAX_GENERATED:
+                    raise line.where.error(
+                        f"GENERATE {first}, {last}, {step} gives {(last - first) // step + 1:,} "
+                        f"labels, more than {MAX_GENERATED:,}"
+                    )
                 for label in range(first, last + 1, step):
                     target.add((scope.name, label), line.where)
                 continue
@@ -335,8 +352,8 @@ class DeckParser:
                     if scope is self._scope
                     else (scope, text)
                 )
-                if _is_label(member):
-                    target.add((owner.name, int(member)), line.where)
+                if is_label(member):
+                    target.add((owner.name, label_number(member, line.where, "label")), line.where)
                 else:
                     found = self._find_set(
                         owner.nsets if nodes else owner.elsets,
@@ -489,13 +506,13 @@ class DeckParser:
             if len(fields) < 2 or not fields[0]:
                 raise line.where.error("*BOUNDARY needs a node or node set and dofs")
             shorthand = BOUNDARY_SHORTHAND.get(normalise_name(fields[1]))
-            if shorthand is None and not _is_label(fields[1]):
+            if shorthand is None and not is_label(fields[1]):
                 known = ", ".join(BOUNDARY_SHORTHAND)
                 raise line.where.error(f"bad *BOUNDARY dof {fields[1]!r} (a number or {known})")
             if shorthand is not None:
                 pieces = [(d, d) for d in shorthand]
             else:
-                first = int(fields[1])
+                first = integer(fields[1], line.where, "first dof")
                 last = (
                     integer(fields[2], line.where, "last dof")
                     if len(fields) > 2 and fields[2]
@@ -511,10 +528,6 @@ class DeckParser:
 
 
 # ---------------------------------------------------------------------- helpers
-
-
-def _is_label(text: str) -> bool:
-    return text.lstrip("+-").isdigit()
 
 
 def _joined_element_lines(lines: list[DataLine], fewest: int) -> list[tuple[list[str], Where]]:

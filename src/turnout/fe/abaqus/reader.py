@@ -44,9 +44,16 @@ from turnout.fe.abaqus.raw import (
     Ref,
     Scope,
 )
-from turnout.fe.abaqus.syntax import Where, normalise_name, read_keywords
+from turnout.fe.abaqus.syntax import (
+    Where,
+    is_label,
+    label_number,
+    normalise_name,
+    read_keywords,
+)
 from turnout.fe.abaqus.values import connector_values, spring_dof
-from turnout.fe.elements.beam import BEAM_FORMULATIONS
+from turnout.fe.assembly import BeamOverflowError, beam_matrices
+from turnout.fe.elements.beam import BEAM_FORMULATIONS, too_short
 from turnout.fe.model import GROUND, BeamElements, Body, Bushings, FEModel
 
 logger = logging.getLogger(__name__)
@@ -206,6 +213,7 @@ class _Resolver:
     # ------------------------------------------------------------------ beams
     def _beams(self) -> None:
         beams = [(ref, el) for _, ref, el in self.elements if el.type in BEAM_TYPES]
+        self.beam_list = beams
         self.beam_index = {ref: i for i, (ref, _) in enumerate(beams)}
         self.beam_types = {el.type for _, el in beams}
         self.connectivity = np.array(
@@ -228,9 +236,7 @@ class _Resolver:
             record = meta.get(normalise_name(raw.elset))
             section = self._section(raw, record)
             index = table.setdefault(section, len(table))
-            position = (
-                float(record.fields["index"]) if record and "index" in record.fields else 1e300
-            )
+            position = _float(record, "index") if record and "index" in record.fields else 1e300
             rank.setdefault(section, (position, index))
             self.lumped_flags.append((raw.lumped, raw.where))
             for ref, where in members:
@@ -264,14 +270,23 @@ class _Resolver:
         # found here, a degenerate beam is reported on its deck line, not later in assembly
         if not beams:
             return
-        axis = self.coords[self.connectivity[:, 1]] - self.coords[self.connectivity[:, 0]]
-        length = np.linalg.norm(axis, axis=1)
-        normal = np.linalg.norm(np.cross(axis, orientation), axis=1)
-        scale = np.linalg.norm(orientation, axis=1) * length
-        bad = ~(length > 0.0) | ~(normal > 1e-8 * scale)
+        with np.errstate(over="ignore", invalid="ignore"):  # coordinates of 1e200: inf
+            axis = self.coords[self.connectivity[:, 1]] - self.coords[self.connectivity[:, 0]]
+            length = np.linalg.norm(axis, axis=1)
+            normal = np.linalg.norm(np.cross(axis, orientation), axis=1)
+            scale = np.linalg.norm(orientation, axis=1) * length
+        short = too_short(
+            self.coords[self.connectivity[:, 0]], self.coords[self.connectivity[:, 1]]
+        )
+        bad = short | ~np.isfinite(length) | ~(normal > 1e-8 * scale)
         if bad.any():
-            ref, element = beams[int(np.flatnonzero(bad)[0])]
-            problem = "has zero length" if not length[bad][0] > 0 else "is parallel to its n1"
+            first = int(np.flatnonzero(bad)[0])
+            ref, element = beams[first]
+            problem = (
+                "has zero length" if short[first]
+                else "is longer than floating point holds" if not np.isfinite(length[first])
+                else "is parallel to its n1"
+            )  # fmt: skip
             raise element.where.error(f"beam element {ref[1]} {problem}")
 
     def _section(self, raw: RawBeamSection, record: Record | None) -> BeamSection:
@@ -283,10 +298,14 @@ class _Resolver:
                 raise raw.where.error(f"section uses unknown material {raw.material!r}")
             if youngs is None and material.youngs_modulus is not None:
                 youngs, nu = material.youngs_modulus, material.poissons_ratio or 0.0
+                if not -1.0 < nu < 0.5:
+                    raise material.where.error(f"Poisson's ratio {nu:g} outside -1 < ν < 0.5")
                 shear = youngs / (2.0 * (1.0 + nu))
             if density is None:
                 density = material.density
-        if youngs is None or shear is None or shear <= 0.0:
+        if not raw.area > 0.0:
+            raise raw.where.error(f"the section needs an area A > 0, found {raw.area:g}")
+        if youngs is None or shear is None or not (youngs > 0.0 and shear > 0.0):
             raise raw.where.error("the section needs E and G > 0")
         if density is None:
             raise raw.where.error("the section needs DENSITY= (its beams would have no mass)")
@@ -349,7 +368,7 @@ class _Resolver:
         found.sort(key=lambda bushing: bushing.order)
         declared = sorted(
             (r for r in self.records if r.kind == "bushing kind"),
-            key=lambda r: float(r.fields.get("index", "0")),
+            key=lambda r: _float(r, "index") if "index" in r.fields else 0.0,
         )
         kinds = [r.require("name") for r in declared]
         kinds += [k for k in dict.fromkeys(b.kind for b in found) if k not in kinds]
@@ -417,11 +436,25 @@ class _Resolver:
                         active[self.row[node]] = True
         for row, dof in self.spring_dofs:
             active[row, dof] = True
+        self.created = active.copy()
         for raw in self.p.boundaries:
             if raw.scope in self.scope_rank:
                 for row in self._target_rows(raw.scope, raw.target, raw.where):
                     active[row, raw.first - 1 : raw.last] = False
         return active
+
+    def _require_supports(self, active: np.ndarray) -> None:
+        # without a fixed dof or a spring to ground K is singular in every direction: a static
+        # solve would report a stiffness of roundoff (4e-8 N/m), not an error
+        grounded = self.bushings.nodes[:, 1] == GROUND
+        if np.any(self.bushings.stiffness[grounded] > 0.0):
+            return
+        if np.any(self.created & ~active):
+            return
+        raise Where(self.deck, 0).error(
+            "the model has no supports: no *BOUNDARY fixes a dof of its elements and no "
+            "connector or spring to ground has a stiffness, so its stiffness matrix is singular"
+        )
 
     def _target_rows(self, scope_name: str, target: str, where: Where) -> list[int]:
         scope, text = scope_name, target
@@ -429,8 +462,8 @@ class _Resolver:
             inst, _, rest = text.rpartition(".")
             if normalise_name(inst) == self.p.instance[0]:
                 scope, text = self.p.instance[1], rest
-        if text.lstrip("+-").isdigit():
-            return [self._node_row((scope, int(text)), where, "*BOUNDARY")]
+        if is_label(text):
+            return [self._node_row((scope, label_number(text, where, "node")), where, "*BOUNDARY")]
         nset = self._set(scope, "nsets", text, where, "*BOUNDARY")
         return [self._node_row(ref, w, f"node set {nset.name!r}") for ref, w in nset.members]
 
@@ -503,15 +536,21 @@ class _Resolver:
     # ------------------------------------------------------------------ the model
     def model(self, element_formulation: str | None, lumped_mass: bool | None) -> FEModel:
         self.spring_dofs: list[tuple[int, int]] = []
+        if not self.elements:
+            what = "no *ELEMENT" if len(self.node_ids) else "no *NODE and no *ELEMENT"
+            raise Where(self.deck, 0).error(
+                f"the deck defines no model: {what} (beams, connectors or springs)"
+            )
         self._beams()
         self._bushings()
         active = self._active()
+        self._require_supports(active)
         head = next((r for r in self.records if r.kind == ""), None)
         formulation = element_formulation or self._formulation(head)
         lumped = lumped_mass if lumped_mass is not None else self._lumped(head)
         node_sets, named_nodes = self._node_sets(head is not None)
         heading = self.p.heading[0].strip() if self.p.heading else ""
-        return FEModel(
+        model = FEModel(
             name=heading or self.deck.stem,
             node_ids=self.node_ids,
             coords=self.coords,
@@ -526,6 +565,15 @@ class _Resolver:
             node_sets=node_sets,
             named_nodes=named_nodes,
         )
+        try:
+            beam_matrices(model)  # found here, an overflowing beam is reported on its line
+        except BeamOverflowError as error:
+            ref, element = self.beam_list[error.element]
+            raise element.where.error(
+                f"beam element {ref[1]}: its stiffness or mass overflows floating point "
+                "(section values or length too large)"
+            ) from None
+        return model
 
     def _formulation(self, head: Record | None) -> str:
         if head is not None and "element_formulation" in head.fields:
@@ -559,6 +607,14 @@ def _exact(record: Record, key: str, derived: float) -> float:
     except ValueError:
         raise record.where.error(f"bad number {text!r} for {key}") from None
     return value if abs(value - derived) <= 1e-9 * max(abs(value), abs(derived)) else derived
+
+
+def _float(record: Record, key: str) -> float:
+    text = record.require(key)
+    try:
+        return float(text)
+    except ValueError:
+        raise record.where.error(f"bad number {text!r} for {key}") from None
 
 
 def _int(record: Record, key: str) -> int:

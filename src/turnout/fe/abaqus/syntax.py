@@ -144,6 +144,31 @@ def integer(text: str, where: Where, what: str) -> int:
         raise where.error(f"bad integer {text!r} in {what}") from None
 
 
+_INTEGER = re.compile(r"[+-]?[0-9]+")
+
+
+def is_label(text: str) -> bool:
+    """Whether ``text`` is written as an integer (a label, not a set name): ASCII digits with
+    one optional sign (``str.isdigit`` would take ``--1`` after stripping, and ``²``)."""
+    return _INTEGER.fullmatch(text) is not None
+
+
+MAX_LABEL = 2**63 - 1
+"""The largest node or element number read: the model's ids are 64-bit integers. (Abaqus itself
+stops at 999,999,999; turnout's sleeper ids, body code 1001 and up × 10⁶, go beyond it.)"""
+
+
+def label_number(text: str, where: Where, what: str) -> int:
+    """A node or element number, 1 … :data:`MAX_LABEL`: positive, as Abaqus requires, and
+    within the model's 64-bit ids (a 25-digit label is an error at its line, not an
+    ``OverflowError``)."""
+    value = integer(text, where, what)
+    if not 1 <= value <= MAX_LABEL:
+        shown = text if len(text) <= 30 else text[:27] + "..."
+        raise where.error(f"{what} {shown} outside 1 … {MAX_LABEL} (a 64-bit integer)")
+    return value
+
+
 def parse_keyword_line(text: str, where: Where) -> tuple[str, dict[str, str]]:
     """Keyword name and parameters (names upper case, values as written, unquoted)."""
     parts, _ = split_fields(text[1:])

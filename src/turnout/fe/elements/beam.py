@@ -156,6 +156,15 @@ def local_beam_matrices(
     return K, M
 
 
+def too_short(start: FloatArray, end: FloatArray) -> NDArray[np.bool_]:
+    """Elements from ``start`` to ``end`` (n, 3) too short for a direction: below 1e-12 of
+    their coordinates' size (or not finite)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        length = np.linalg.norm(end - start, axis=1)
+    scale = np.maximum(np.maximum(np.abs(start).max(axis=1), np.abs(end).max(axis=1)), 1.0)
+    return ~(length > 1e-12 * scale)
+
+
 def beam_rotations(start: ArrayLike, end: ArrayLike, up: ArrayLike | None = None) -> FloatArray:
     """(n, 3, 3) rotations whose rows are the local x, y, z axes in global coordinates.
 
@@ -166,8 +175,7 @@ def beam_rotations(start: ArrayLike, end: ArrayLike, up: ArrayLike | None = None
     b = np.atleast_2d(np.asarray(end, dtype=float))
     axis = b - a
     length = np.linalg.norm(axis, axis=1)
-    scale = np.maximum(np.maximum(np.abs(a).max(axis=1), np.abs(b).max(axis=1)), 1.0)
-    short = ~(length > 1e-12 * scale)
+    short = too_short(a, b)
     if short.any():
         i = int(np.flatnonzero(short)[0])
         raise InputError(f"end[{i}]", b[i].tolist(), "an element of non-zero length is required")
