@@ -30,11 +30,11 @@ from turnout.design import PlainLineDesign, RailPad
 from turnout.design.sections import rail_60e1, sleeper_concrete
 from turnout.errors import InputError
 from turnout.fe.assembly import SystemMatrices, assemble, beam_properties
-from turnout.fe.dofs import RY, RZ, UY, UZ
+from turnout.fe.dofs import RX, RY, RZ, UY, UZ
 from turnout.fe.elements.beam import global_beam_matrices
 from turnout.fe.interpolation import hermite, load_vector, point_map
 from turnout.fe.model import FEModel
-from turnout.fe.solvers import factorize_spd
+from turnout.fe.solvers import UnsupportedLoadError, factorize_spd, factorize_stiffness
 from turnout.model import build_plain_line
 
 LENGTH = 60.0  # βL ≈ 65: the ends are e^-32 away from a load in the middle
@@ -387,3 +387,48 @@ def test_static_inputs_are_validated(default_track):
         static_deflection(model, S, "middle_rail", 30.0)
     with pytest.raises(InputError, match="position on right_rail"):
         static_deflection(model, S, "right_rail", 61.0)
+
+
+# ---------------------------------------------------------------------- models without supports
+
+
+def _with_bushing_stiffness(model: FEModel, keep: list[int]) -> FEModel:
+    """``model`` with every bushing's stiffness zero except in the directions ``keep``."""
+    stiffness = np.zeros_like(model.bushings.stiffness)
+    stiffness[:, keep] = model.bushings.stiffness[:, keep]
+    return dataclasses.replace(
+        model, bushings=dataclasses.replace(model.bushings, stiffness=stiffness)
+    )
+
+
+@pytest.fixture(scope="module")
+def short_track() -> FEModel:
+    return build_plain_line(PlainLineDesign(length=12.0))
+
+
+def test_a_model_free_across_the_track_still_has_its_vertical_stiffness(short_track):
+    """Issue 14, item 3: a deck that holds its rails only vertically (the springs of the
+    reference decks) is singular along and across the track. That is no error while no load
+    acts there: the vertical stiffness is the fully supported model's (vertical and lateral
+    bending are uncoupled on straight track), and a lateral load is an error naming the rail
+    nodes and the direction, not a stiffness of roundoff."""
+    free = _with_bushing_stiffness(short_track, [UZ, RX, RY, RZ])  # no ux, uy stiffness
+    x = [3.3, 6.0]
+    expected = stiffness_along(short_track, assemble(short_track), "left_rail", x)
+    S = assemble(free)
+    found = stiffness_along(free, S, "left_rail", x)
+    np.testing.assert_allclose(found.stiffness_N_per_m, expected.stiffness_N_per_m, rtol=1e-9)
+    static = factorize_stiffness(S.K, free)
+    assert static.n_free >= 2  # at least the rigid motions along and across the track
+    with pytest.raises(UnsupportedLoadError, match=r"nodes \d+ … \d+ move freely in .*uy"):
+        stiffness_along(free, S, "left_rail", x, direction="y")
+
+
+def test_a_model_whose_bushings_have_no_stiffness_is_an_error_not_4e_8_n_per_m(short_track):
+    floating = _with_bushing_stiffness(short_track, [])
+    S = assemble(floating)
+    with pytest.raises(UnsupportedLoadError, match=r"no supports.*move freely in .*uz") as caught:
+        stiffness_along(floating, S, "left_rail")
+    assert isinstance(caught.value, InputError) and "\n" not in str(caught.value)
+    with pytest.raises(UnsupportedLoadError):
+        static_deflection(floating, S, "right_rail", 6.0)

@@ -209,3 +209,39 @@ def test_factorize_spd_on_track_stiffness(small_track):
     np.testing.assert_allclose(
         x, spla.spsolve(S.K.tocsc(), b), rtol=1e-9, atol=1e-12 * abs(x).max()
     )
+
+
+def path_laplacian(n: int) -> sp.csc_matrix:
+    """The stiffness of n unit springs in a chain with free ends: PSD, null vector ones."""
+    main = np.full(n, 2.0)
+    main[[0, -1]] = 1.0
+    return sp.diags([main, -np.ones(n - 1), -np.ones(n - 1)], [0, 1, -1], format="csc")
+
+
+def test_zero_pivots_of_a_semi_definite_matrix_are_held_and_give_its_null_space():
+    """``zero_rtol``: a free chain of springs has one zero pivot (its rigid motion). The pivot
+    is held fixed, the null vector is that motion, and a load with no net force (the only kind
+    it can carry) solves exactly, where the plain factorisation divides roundoff by roundoff."""
+    A = path_laplacian(40)
+    factor = SymbolicLDLT.analyse(A).factor(A, zero_rtol=1e-10)
+    assert factor.zero_pivots.size == 1 and np.isinf(factor.D[factor.zero_pivots]).all()
+    z = factor.null_vector(int(factor.zero_pivots[0]))
+    np.testing.assert_allclose(z / z[0], np.ones(40), rtol=1e-12)
+    assert np.abs(A @ z).max() <= 1e-12 * np.abs(z).max()
+    b = np.random.default_rng(0).standard_normal(40)
+    b -= b.mean()  # no net force
+    x = factor.solve(b)
+    np.testing.assert_allclose(A @ x, b, atol=1e-10 * np.abs(b).max())
+    # zᵀb from the forward substitution: zero for a balanced load, not for a net force
+    k = factor.zero_pivots
+    assert abs(factor.forward(b)[k, 0]).max() <= 1e-12 * np.linalg.norm(z) * np.linalg.norm(b)
+    assert abs(factor.forward(np.ones(40))[k, 0]).max() > 1.0
+    # a dof with no stiffness at all (an exact zero) is a zero pivot too, not an error
+    B = sp.block_diag([spd(10, 1), sp.csc_matrix((1, 1))], format="csc")
+    assert SymbolicLDLT.analyse(B).factor(B, zero_rtol=1e-10).zero_pivots.size == 1
+    # a definite matrix has none, and the same factors as without the check
+    C = spd(60, 3)
+    plain, checked = (SymbolicLDLT.analyse(C).factor(C, zero_rtol=r) for r in (0.0, 1e-10))
+    assert checked.zero_pivots.size == 0
+    np.testing.assert_array_equal(plain.D, checked.D)
+    np.testing.assert_array_equal(plain.Lx, checked.Lx)

@@ -11,7 +11,7 @@ from turnout.errors import InputError
 from turnout.fe.assembly import SystemMatrices
 from turnout.fe.interpolation import point_map, rail_positions
 from turnout.fe.model import FEModel
-from turnout.fe.solvers import factorize_spd
+from turnout.fe.solvers import factorize_stiffness
 from turnout.validation import require_positive
 
 
@@ -61,7 +61,7 @@ def static_deflection(
     require_positive("force_N", force_N)
     load = point_map(model, rail, position_m, direction)
     f = force_N * load.matrix(matrices.n_dofs).toarray().ravel()
-    u = factorize_spd(matrices.K)(f)
+    u = factorize_stiffness(matrices.K, model)(f)
     at_load = float(load.weights[0] @ _gather(u, load.dofs[0]))
     s = rail_positions(model, model.rail(rail))
     line_x = np.linspace(s[0], s[-1], line_points)
@@ -79,13 +79,16 @@ def static_deflection(
 
 
 def support_and_midspan_positions(model: FEModel, rail: str) -> NDArray[np.float64]:
-    """Positions above each rail pad of ``rail`` and midway between consecutive pads [m]."""
+    """Positions above each rail pad of ``rail`` and midway between consecutive pads [m]; in a
+    deck whose bushings are not named ``rail_pad``, above each bushing or spring on the rail."""
     body = model.rail(rail)
-    pads = model.bushings.nodes[model.bushings.kind == model.bushing_kinds.index("rail_pad")]
-    on_rail = np.isin(pads[:, 0], body.nodes)
-    x = np.sort(np.unique(model.coords[pads[on_rail, 0], 0]))
+    nodes = model.bushings.nodes
+    if "rail_pad" in model.bushing_kinds:
+        nodes = nodes[model.bushings.kind == model.bushing_kinds.index("rail_pad")]
+    on_rail = nodes[np.isin(nodes, body.nodes)]
+    x = np.sort(np.unique(model.coords[on_rail, 0]))
     if x.size == 0:
-        raise InputError("rail", rail, "a rail supported by rail pads")
+        raise InputError("rail", rail, "a rail supported by rail pads (bushings on its nodes)")
     middles = 0.5 * (x[:-1] + x[1:])
     return np.sort(np.concatenate([x, middles]))
 
@@ -110,7 +113,7 @@ def stiffness_along(
     x = support_and_midspan_positions(model, rail) if positions_m is None else positions_m
     x = np.atleast_1d(np.asarray(x, dtype=float))
     H = point_map(model, rail, x, direction).matrix(matrices.n_dofs)
-    U = factorize_spd(matrices.K)(H.T.toarray())
+    U = factorize_stiffness(matrices.K, model)(H.T.toarray())
     compliance = np.einsum("ij,ji->i", H.toarray(), U)
     return TrackStiffness(
         rail=rail, direction=direction, position_m=x, stiffness_N_per_m=1.0 / compliance

@@ -15,7 +15,7 @@ symmetric matrix (Sylvester's law), i.e. the number of eigenvalues below a shift
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numba
 import numpy as np
@@ -52,7 +52,7 @@ def _symbolic(n, Ap, Ai):
 
 
 @numba.njit(cache=True)
-def _numeric(n, Ap, Ai, Ax, lp, parent, Li, Lx, D):
+def _numeric(n, Ap, Ai, Ax, lp, parent, Li, Lx, D, zero_rtol, zero):
     y = np.zeros(n, dtype=Ax.dtype)
     flag = np.empty(n, dtype=np.int64)
     lnz = np.zeros(n, dtype=np.int64)
@@ -60,8 +60,11 @@ def _numeric(n, Ap, Ai, Ax, lp, parent, Li, Lx, D):
     for k in range(n):
         top = n
         flag[k] = k
+        diagonal = 0.0
         for p in range(Ap[k], Ap[k + 1]):
             i = Ai[p]
+            if i == k:
+                diagonal = abs(Ax[p])
             if i <= k:
                 y[i] += Ax[p]
                 length = 0
@@ -88,9 +91,35 @@ def _numeric(n, Ap, Ai, Ax, lp, parent, Li, Lx, D):
             Li[p2] = k
             Lx[p2] = lki
             lnz[i] += 1
-        if D[k] == 0.0:
+        if zero_rtol > 0.0 and abs(D[k]) <= zero_rtol * diagonal:
+            # a motion the matrix does not resist: held fixed from here on (an infinite pivot
+            # decouples it), so the later columns do not divide roundoff by roundoff
+            zero[k] = True
+            D[k] = np.inf
+        elif D[k] == 0.0:
             return k
     return n
+
+
+@numba.njit(cache=True)
+def _forward_in_place(lp, Li, Lx, X):
+    n = lp.shape[0] - 1
+    for c in range(X.shape[1]):
+        for j in range(n):
+            xj = X[j, c]
+            for p in range(lp[j], lp[j + 1]):
+                X[Li[p], c] -= Lx[p] * xj
+
+
+@numba.njit(cache=True)
+def _backward_in_place(lp, Li, Lx, X):
+    n = lp.shape[0] - 1
+    for c in range(X.shape[1]):
+        for j in range(n - 1, -1, -1):
+            acc = X[j, c]
+            for p in range(lp[j], lp[j + 1]):
+                acc -= Lx[p] * X[Li[p], c]
+            X[j, c] = acc
 
 
 @numba.njit(cache=True)
@@ -182,19 +211,36 @@ class SymbolicLDLT:
         data[where] = A.data
         return data[self.positions]
 
-    def factor(self, A: sp.spmatrix | None = None, *, data: NDArray | None = None) -> LDLT:
-        """Numeric factorisation of ``A`` (or of permuted upper data from :meth:`data_of`)."""
+    def factor(
+        self,
+        A: sp.spmatrix | None = None,
+        *,
+        data: NDArray | None = None,
+        zero_rtol: float = 0.0,
+    ) -> LDLT:
+        """Numeric factorisation of ``A`` (or of permuted upper data from :meth:`data_of`).
+
+        An exactly zero pivot is a :class:`SingularMatrixError`. With ``zero_rtol`` > 0 (a real
+        positive semi-definite matrix: a stiffness) a pivot of at most ``zero_rtol`` times its
+        diagonal entry is a zero one instead: its dof is held fixed for the rest of the
+        factorisation and listed in :attr:`LDLT.zero_pivots`.
+        """
         Ax = self.data_of(A) if data is None else data
         dtype = np.result_type(Ax.dtype, np.float64)
+        if zero_rtol > 0.0 and dtype != np.float64:
+            raise ValueError("zero_rtol is for real positive semi-definite matrices")
         Ax = np.ascontiguousarray(Ax, dtype=dtype)
         nnz = int(self.lp[-1])
         Li = np.empty(nnz, dtype=np.int64)
         Lx = np.empty(nnz, dtype=dtype)
         D = np.empty(self.n, dtype=dtype)
-        done = _numeric(self.n, self.Ap, self.Ai, Ax, self.lp, self.parent, Li, Lx, D)
+        zero = np.zeros(self.n, dtype=np.bool_)
+        done = _numeric(
+            self.n, self.Ap, self.Ai, Ax, self.lp, self.parent, Li, Lx, D, float(zero_rtol), zero
+        )
         if done != self.n:
             raise SingularMatrixError(f"zero pivot at permuted column {done} of {self.n}")
-        return LDLT(self, Li, Lx, D)
+        return LDLT(self, Li, Lx, D, np.flatnonzero(zero))
 
     @property
     def nnz_l(self) -> int:
@@ -214,6 +260,26 @@ class LDLT:
     Li: NDArray[np.int64]
     Lx: NDArray
     D: NDArray
+    zero_pivots: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    """Permuted columns of the zero pivots (``factor(zero_rtol=...)``), held fixed: D = inf."""
+
+    def forward(self, b: NDArray) -> NDArray:
+        """L⁻¹ P b, (n, m) for b (n,) or (n, m): its row k is z_kᵀ b, z_k the
+        :meth:`null_vector` of a zero pivot k (b has no part along z_k where it is zero)."""
+        b = np.asarray(b)
+        X = np.array(b.reshape(b.shape[0], -1)[self.symbolic.perm], dtype=float, order="F")
+        _forward_in_place(self.symbolic.lp, self.Li, self.Lx, X)
+        return X
+
+    def null_vector(self, column: int) -> NDArray[np.float64]:
+        """z = Pᵀ L⁻ᵀ e_k for the zero pivot at permuted ``column`` k: A z = Pᵀ L e_k D_k with
+        D_k zero to roundoff, the motion that pivot stands for (in the original dof order)."""
+        X = np.zeros((self.symbolic.n, 1), order="F")
+        X[column, 0] = 1.0
+        _backward_in_place(self.symbolic.lp, self.Li, self.Lx.astype(float, copy=False), X)
+        out = np.empty(self.symbolic.n)
+        out[self.symbolic.perm] = X[:, 0]
+        return out
 
     def solve(self, b: NDArray) -> NDArray:
         """Solve A x = b for a vector (n,) or several right-hand sides (n, m)."""

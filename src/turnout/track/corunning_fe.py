@@ -99,7 +99,10 @@ def point_receptances(
     if np.any(frequency_hz <= 0) or not np.all(np.isfinite(frequency_hz)):
         raise InputError("frequency_hz", frequency_hz.tolist(), "finite frequencies > 0 Hz")
     pencil = DynamicStiffness.of(matrices.K, matrices.M, matrices.C)
-    compliance = point_inverse(pencil.combination(1.0, 0.0, 0.0), maps).real
+    static = pencil.static()
+    if static.n_free:  # a point on a free motion has no static stiffness: an error, not 1e-8
+        static.require_supported(maps.matrix(matrices.n_dofs).T)
+    compliance = point_inverse(static.factor, maps).real
     values = np.empty((maps.dofs.shape[0], frequency_hz.size), dtype=complex)
     for i, f in enumerate(frequency_hz):
         values[:, i] = point_inverse(pencil.at_frequency(2.0 * np.pi * f), maps)

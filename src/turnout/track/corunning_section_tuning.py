@@ -53,7 +53,7 @@ from turnout import cache
 from turnout.analysis.receptance import frequency_grid
 from turnout.errors import InputError
 from turnout.fe.assembly import SystemMatrices, assemble
-from turnout.fe.interpolation import point_map
+from turnout.fe.interpolation import PointMap, point_map
 from turnout.fe.ldlt import LDLT
 from turnout.fe.model import FEModel
 from turnout.fe.solvers import DynamicStiffness
@@ -171,7 +171,11 @@ def fe_section_receptance(
                 dofs[where, d * N_SLOTS + s] = mapping.dofs
                 weights[where, d * N_SLOTS + s] = mapping.weights
     pencil = DynamicStiffness.of(matrices.K, matrices.M, matrices.C)
-    full = _group_receptance(pencil.combination(1.0, 0.0, 0.0), dofs, weights).real
+    static_k = pencil.static(model)
+    if static_k.n_free:  # a point on a free motion has no static compliance: an error
+        points = PointMap(dofs.reshape(-1, 4), weights.reshape(-1, 4))
+        static_k.require_supported(points.matrix(matrices.n_dofs).T)
+    full = _group_receptance(static_k.factor, dofs, weights).real
     static = np.stack([full[:, :N_SLOTS, :N_SLOTS], full[:, N_SLOTS:, N_SLOTS:]], axis=1)
     h = np.empty((g, 2, N_SLOTS, N_SLOTS, frequency_hz.size), dtype=complex)
     for i, f in enumerate(frequency_hz):

@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from turnout.fe.assembly import SystemMatrices, assemble
 from turnout.fe.model import FEModel
-from turnout.fe.solvers import DynamicStiffness, factorize_spd
+from turnout.fe.solvers import DynamicStiffness, factorize_stiffness
 from turnout.track import kernels
 from turnout.track.base import (
     KERNEL_IMPLICIT,
@@ -188,7 +188,7 @@ class FEDirect(TrackFormulation):
 
     def static(self, points: ContactPoints, forces: FloatArray) -> None:
         self._f[:] = self.load_map(points).scatter(as_vector(forces))
-        self.u[:] = factorize_spd(self.matrices.K).solve(self._f)
+        self.u[:] = factorize_stiffness(self.matrices.K, self.model).solve(self._f)
         self.v[:] = 0.0
         self.a[:] = 0.0  # equilibrium: M a = f − C v − K u = 0
         self.time = 0.0

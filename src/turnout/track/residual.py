@@ -31,7 +31,7 @@ from numpy.typing import NDArray
 from turnout.fe.assembly import SystemMatrices
 from turnout.fe.dofs import RY, RZ, UY, UZ
 from turnout.fe.model import FEModel
-from turnout.fe.solvers import factorize_spd
+from turnout.fe.solvers import factorize_stiffness
 from turnout.track.base import KERNEL_NOT_PREPARED, ContactPoints, FloatArray, IntArray
 from turnout.track.influence import InfluencePool, column_value, stretch_dofs
 from turnout.track.loads import PointMapper, interpolation_matrix
@@ -92,7 +92,7 @@ class ResidualFlexibility:
         rails: IntArray,
     ) -> None:
         self.model = model
-        self._factor = factorize_spd(matrices.K)
+        self._factor = factorize_stiffness(matrices.K, model)
         self._table, self._row_of = table, row_of
         self.weights = np.ascontiguousarray(weights)
         self.pool = InfluencePool(
