@@ -11,6 +11,11 @@ No pivoting is needed for symmetric positive definite matrices (static K, the Ne
 matrix); complex symmetric dynamic stiffness K − ω²M + iωC and shifted pencils K − σM factorise
 the same way away from their (complex) singularities. The signs of D give the inertia of a real
 symmetric matrix (Sylvester's law), i.e. the number of eigenvalues below a shift.
+
+A positive semi-definite matrix (the stiffness of a model free in some direction) is factorised
+with ``zero_rtol``: a pivot that is zero relative to its diagonal entry stands for a motion the
+matrix does not resist; it is held fixed (an infinite pivot) and listed, and its null vector and
+the part of a load along it come from the factors (:meth:`LDLT.null_vector`, :meth:`LDLT.forward`).
 """
 
 from __future__ import annotations

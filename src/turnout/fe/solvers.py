@@ -23,7 +23,7 @@ from turnout.fe.model import FEModel
 ZERO_PIVOT_RTOL = 1e-10
 """A stiffness pivot at most this fraction of its diagonal entry is a zero one: a motion the
 model does not resist. Measured: a supported track's smallest ratio is 4e-4 (plain line, Euler
-beams) to 2e-3 (turnout), an unsupported direction's is roundoff, 1e-15 or less."""
+beams) to 1e-3 (turnout), an unsupported direction's is roundoff, 1e-15 or less."""
 
 LOAD_RTOL = 1e-8
 """A load with a part along a free motion above this fraction (|zᵀf| / (‖z‖ ‖f‖)) loads it;
@@ -49,8 +49,8 @@ class StiffnessFactor:
     """A stiffness matrix factorised for static solves, where it may be singular: a deck that
     holds its rails only vertically is free along and across the track, and that is no error
     while no load acts there. Its free motions (the zero pivots) are held fixed, so a load that
-    leaves them alone gets the exact solution with no part along them, and a load that moves
-    one is an :class:`UnsupportedLoadError` naming the nodes and directions, not a
+    leaves them alone gets an exact solution (the one with each free motion's pivot dof at
+    zero), and a load that moves one is an :class:`UnsupportedLoadError` naming the nodes and directions, not a
     near-singular solve (a stiffness of 4e-8 N/m from roundoff)."""
 
     factor: LDLT
