@@ -50,8 +50,8 @@ class StiffnessFactor:
     holds its rails only vertically is free along and across the track, and that is no error
     while no load acts there. Its free motions (the zero pivots) are held fixed, so a load that
     leaves them alone gets an exact solution (the one with each free motion's pivot dof at
-    zero), and a load that moves one is an :class:`UnsupportedLoadError` naming the nodes and directions, not a
-    near-singular solve (a stiffness of 4e-8 N/m from roundoff)."""
+    zero), and a load that moves one is an :class:`UnsupportedLoadError` naming the nodes and
+    directions, not a near-singular solve (a stiffness of 4e-8 N/m from roundoff)."""
 
     factor: LDLT
     model: FEModel | None = None
