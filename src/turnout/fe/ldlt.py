@@ -30,7 +30,7 @@ class SingularMatrixError(TurnoutError, ArithmeticError):
     """A zero pivot: the matrix is singular (or needs pivoting) at the given column."""
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _symbolic(n, Ap, Ai):
     parent = np.full(n, -1, dtype=np.int64)
     flag = np.empty(n, dtype=np.int64)
@@ -51,7 +51,7 @@ def _symbolic(n, Ap, Ai):
     return parent, lp
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _numeric(n, Ap, Ai, Ax, lp, parent, Li, Lx, D):
     y = np.zeros(n, dtype=Ax.dtype)
     flag = np.empty(n, dtype=np.int64)
@@ -93,7 +93,7 @@ def _numeric(n, Ap, Ai, Ax, lp, parent, Li, Lx, D):
     return n
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _solve_in_place(lp, Li, Lx, D, X):
     n = D.shape[0]
     for c in range(X.shape[1]):

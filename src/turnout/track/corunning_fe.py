@@ -25,7 +25,7 @@ from turnout.fe.ldlt import LDLT
 from turnout.fe.solvers import DynamicStiffness
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _point_inverse(lp, Li, Lx, D, parent, rows, weights, out):  # pragma: no cover - compiled
     n = D.shape[0]
     y = np.zeros(n, dtype=Lx.dtype)

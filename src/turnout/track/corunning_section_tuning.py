@@ -87,7 +87,7 @@ RAIL_PULL = 0.2
 # -- the FE receptance matrix at the section's rail points ------------------------------------
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _group_inverse(lp, Li, Lx, D, parent, rows, weights, out):  # pragma: no cover - compiled
     """out[g, a, b] = h_aᵀ A⁻¹ h_b for the members a, b of group g (rows (g, m, 4) of factor
     rows, −1 unused), A = Pᵀ L D Lᵀ P factorised: y_a = L⁻¹ P h_a on its reach, then Gram."""

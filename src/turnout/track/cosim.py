@@ -295,6 +295,8 @@ def _exchange_callback(handle: int, frame: FloatArray, reply: FloatArray) -> int
     return _OWNERS[handle].channel.exchange(frame, reply)
 
 
+# not nogil: its object-mode block (the exchange with the track process) takes the GIL in any
+# case, and numba warns that nogil cannot apply to it; its callers below release the GIL
 @numba.njit(cache=True)
 def _exchange(k, kind, body, x, forces):
     """Send the active points (and their ``forces`` for an advance), keep the reply's rail
@@ -324,7 +326,7 @@ def _exchange(k, kind, body, x, forces):
     return got
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _map_active(k, body, x, active):
     """Hermite maps of the active points; whether their slots are the last exchange's."""
     n = 0
@@ -343,7 +345,7 @@ def _map_active(k, body, x, active):
     return 1
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _motion(k, u, v):
     """Rail motion at the active points from the last exchange's slot values."""
     u[:] = 0.0
@@ -357,7 +359,7 @@ def _motion(k, u, v):
                 v[p, d] += w * k.slot_v[8 * i + 4 * d + m]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def cosim_read(k, body, x, active, u, v):
     """The last exchanged rail motion at the points: re-read from the slot values while every
     point stays on its element, asked of the track side (an ``evaluate``) when one leaves it."""
@@ -370,7 +372,7 @@ def cosim_read(k, body, x, active, u, v):
     return 0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def cosim_predict(k, body, x, active, u, c):
     """The compiled contract's prediction: the last exchanged rail displacement (explicit)."""
     c[:] = 0.0
@@ -379,7 +381,7 @@ def cosim_predict(k, body, x, active, u, c):
     return status if status < 0 else KERNEL_EXPLICIT
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def cosim_advance(k, body, x, active, forces, u, v):
     """The compiled contract's step: one exchange with the track side."""
     if _map_active(k, body, x, active) < 0:
@@ -389,7 +391,7 @@ def cosim_advance(k, body, x, active, forces, u, v):
     return 0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _keep_exchanged(k, dofs, slot_u, slot_v):
     """Keep a Python-side exchange's slots (``dofs``, rail motion there)."""
     n = dofs.size

@@ -12,7 +12,7 @@ import numba
 import numpy as np
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _csr_row(i, x, indptr, indices, data):
     acc = 0.0
     for q in range(indptr[i], indptr[i + 1]):
@@ -20,7 +20,7 @@ def _csr_row(i, x, indptr, indices, data):
     return acc
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def generalized_alpha_rhs(
     M, C, K, u, v, a, f, dt, beta, gamma, alpha_m, alpha_f, m, c, x1, x2, out
 ):
@@ -47,7 +47,7 @@ def generalized_alpha_rhs(
         out[i] = acc
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def generalized_alpha_finish(u, v, a, u_new, dt, beta, gamma):
     """Overwrite (u, v, a) with the end-of-step values given the new displacement ``u_new``."""
     h = dt * dt * (0.5 - beta)
@@ -61,7 +61,7 @@ def generalized_alpha_finish(u, v, a, u_new, dt, beta, gamma):
         u[i] = u_new[i]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def add_sparse_columns(x, indices, values, offsets, coefficients):
     """x += Σ_j coefficients[j] · column j, column j stored at offsets[j]:offsets[j + 1]."""
     for j in range(coefficients.size):
@@ -72,7 +72,7 @@ def add_sparse_columns(x, indices, values, offsets, coefficients):
             x[indices[q]] += cj * values[q]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def solve_ldlt_vector(perm, lp, Li, Lx, D, b, work, out):
     """x = A⁻¹ b for P A Pᵀ = L D Lᵀ (one right-hand side, no allocation); ``out`` = x."""
     n = D.shape[0]
@@ -113,7 +113,7 @@ def csr_triple(A) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 # the 2n × 4 slots are reassociated (fastmath) so they vectorise.
 
 
-@numba.njit(cache=True, fastmath={"reassoc", "contract"})
+@numba.njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})
 def modal_slot_values(columns, q, qd, f, p00, p01, h0, out):
     """out[s] = Σ_j columns[j, s] q̂_j, q̂ = p00 q + p01 q̇ + h0 f (the load-free prediction)."""
     out[:] = 0.0
@@ -123,7 +123,7 @@ def modal_slot_values(columns, q, qd, f, p00, p01, h0, out):
             out[s] += columns[j, s] * qf
 
 
-@numba.njit(cache=True, fastmath={"reassoc", "contract"})
+@numba.njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})
 def modal_advance(columns, g, p00, p01, p10, p11, h0, h1, c0, c1, q, qd, f, out, now_u, now_v):
     """Advance real modes one step under slot loads ``g`` (s,); ``out`` = next prediction,
     ``now_u``, ``now_v`` = displacement and velocity at the slots at the end of the step.
@@ -149,7 +149,7 @@ def modal_advance(columns, g, p00, p01, p10, p11, h0, h1, c0, c1, q, qd, f, out,
             now_v[s] += columns[j, s] * qdn
 
 
-@numba.njit(cache=True, fastmath={"reassoc", "contract"})
+@numba.njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})
 def complex_slot_values(columns, y, beta, e, h, out):
     """out[s] = Re Σ_j columns[j, s] ŷ_j, ŷ = e y + h β (the load-free prediction)."""
     out[:] = 0.0
@@ -159,7 +159,7 @@ def complex_slot_values(columns, y, beta, e, h, out):
             out[s] += columns[j, s].real * yf.real - columns[j, s].imag * yf.imag
 
 
-@numba.njit(cache=True, fastmath={"reassoc", "contract"})
+@numba.njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})
 def complex_advance(columns, g, e, h, c, weights, lam, y, beta, out, now_u, now_v):
     """Advance complex modes: β⁺ = w columnsᵀ g, y⁺ = e y + h β + c β⁺; ``out``: next
     prediction, ``now_u``, ``now_v``: Re Σ columns y⁺ and Re Σ columns λ y⁺ at the slots."""
@@ -186,7 +186,7 @@ def complex_advance(columns, g, e, h, c, weights, lam, y, beta, out, now_u, now_
             now_v[s] += cr * yv.real - ci * yv.imag
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def hermite_rows(values, weights, out):
     """out[r] = Σ_k weights[r, k] values[4r + k]: slot values combined into point rows."""
     for r in range(weights.shape[0]):
@@ -196,7 +196,7 @@ def hermite_rows(values, weights, out):
         out[r] = acc
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def slot_compliance(block, weights, out):
     """out[r, s] = Σ_kl weights[r, k] weights[s, l] block[4r + k, 4s + l]."""
     n = weights.shape[0]
@@ -212,7 +212,7 @@ def slot_compliance(block, weights, out):
 # -- co-running track -----------------------------------------------------------------------------
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def interpolate_rows(rail, x, offsets, positions, rows, out):
     """out[i] = rows linearly interpolated at x[i] on table ``rail[i]`` (positions[offsets[r]:
     offsets[r + 1]] with rows alike); returns the index of a point off its table, or -1."""
@@ -230,7 +230,7 @@ def interpolate_rows(rail, x, offsets, positions, rows, out):
     return -1
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def corunning_prepare(p, u, v, a, f, dt, beta, gamma, alpha_m, alpha_f, cm, cc, ck, free, unit):
     """Load-free end-of-step displacements ``free`` and those per unit rail force ``unit``
     (n, 2, 3) of the three-mass chains with parameters ``p`` (n, 2, 9), generalised-α.
@@ -295,7 +295,7 @@ def corunning_prepare(p, u, v, a, f, dt, beta, gamma, alpha_m, alpha_f, cm, cc, 
             unit[i, d, 2] = -o1 * w1 / e2
 
 
-@numba.njit(cache=True, fastmath={"reassoc", "contract"})
+@numba.njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})
 def weighted_pairs(a, b, w, out):
     """out[i, j] = Re Σ_k a[i, k] w[k] b[j, k] (real or complex a, b, w), single-threaded
     so that a slot refresh inside a time step does not wake BLAS threads."""
@@ -307,7 +307,7 @@ def weighted_pairs(a, b, w, out):
             out[i, j] = acc
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def scatter_add(out, dofs, weights, forces, scale):
     """out[dofs[r, k]] += scale · weights[r, k] · forces[r]: Hᵀ F added into a load vector."""
     for r in range(dofs.shape[0]):

@@ -22,7 +22,7 @@ _WHEELSET_START = 15
 _BX, _BMASS, _BIXX, _BIZZ, _BH, _BGYRO = range(6)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def bump_force(delta, table):
     """Bump stop force [N] at deflection ``delta`` [m]: odd, 0 inside the free play, linear
     interpolation of ``table`` (2, n) and the last slope beyond it. Positive for delta > 0."""
@@ -41,14 +41,14 @@ def bump_force(delta, table):
     return math.copysign(force, delta)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def bump_force_array(deltas, table, out):
     """:func:`bump_force` for every element of 1-D ``deltas`` into ``out``."""
     for i in range(deltas.size):
         out[i] = bump_force(deltas[i], table)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _track_at_bodies(x_front, body, starts, coef, ts):
     for b in range(_N_BODIES):
         state = track_state(starts, coef, x_front + body[b, _BX])
@@ -56,7 +56,7 @@ def _track_at_bodies(x_front, body, starts, coef, ts):
             ts[b, j] = state[j]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _offsets(speed, body, conns, ts, g, gd):
     """Offsets (y, roll, yaw) of each connection's outer body in its frame body's track frame,
     and their rates (speed × d/dx)."""
@@ -80,7 +80,7 @@ def _offsets(speed, body, conns, ts, g, gd):
         gd[c, 2] = speed * yaw_rate
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def generalized_forces(
     q, qd, x_front, wheel_forces, speed, gravity, lin_ptr, lin_idx, lin_val, body, conns,
     geo_idx, geo_val, bump_rows, bump_offset, bump_table, starts, coef, out
@@ -138,7 +138,7 @@ def generalized_forces(
             out[_WHEELSET_START + 5 * w + k] += wheel_forces[w, k]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def step(
     q, qd, x_front, wheel_forces, dt, inv_mass, speed, gravity, lin_ptr, lin_idx, lin_val,
     body, conns, geo_idx, geo_val, bump_rows, bump_offset, bump_table, starts, coef, jumps, work
@@ -194,7 +194,7 @@ def pack(speed, gravity, inv_mass, arrays, tables):
     return floats, ints, track
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def unpack(floats, ints, track):
     """Views of the arrays packed by :func:`pack`."""
     nnz, n_geo, n_conn = ints[0], ints[1], ints[2]
@@ -231,7 +231,7 @@ def unpack(floats, ints, track):
     )  # fmt: skip
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def forces_packed(q, qd, x_front, wheel_forces, floats, ints, track, out):
     """:func:`generalized_forces` with the model's constants packed by :func:`pack`."""
     packed = unpack(floats, ints, track)
@@ -243,7 +243,7 @@ def forces_packed(q, qd, x_front, wheel_forces, floats, ints, track, out):
     )  # fmt: skip
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def step_packed(q, qd, x_front, wheel_forces, dt, floats, ints, track, work):
     """:func:`step` with the model's constants packed by :func:`pack`."""
     packed = unpack(floats, ints, track)
@@ -256,7 +256,7 @@ def step_packed(q, qd, x_front, wheel_forces, dt, floats, ints, track, work):
     )  # fmt: skip
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def run_packed(q, qd, x_front, wheel_forces, dt, n_steps, floats, ints, track, work):
     """``n_steps`` of :func:`step` under constant ``wheel_forces``; returns the final x_front."""
     packed = unpack(floats, ints, track)

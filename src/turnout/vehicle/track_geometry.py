@@ -197,7 +197,7 @@ def _advance(row: FloatArray, d: float) -> FloatArray:
     return out
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def segment_index(starts, x):
     """Number of segment starts <= x (0: before the first), i.e. the row of ``coef``."""
     k = 0
@@ -206,7 +206,7 @@ def segment_index(starts, x):
     return k
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def track_state(starts, coef, x):
     """(κ, κ', ψ_t, Ψ, φ_t, φ_t') at x [m] from the tables of :class:`TrackTables`."""
     k = segment_index(starts, x)
