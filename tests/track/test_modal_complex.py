@@ -7,6 +7,9 @@ own analytic frequency response, and the track contract's predict/compliance ide
 
 from __future__ import annotations
 
+import threading
+import time
+
 import numpy as np
 import pytest
 from scipy.signal import argrelmax
@@ -234,3 +237,32 @@ def test_decomposition_cache_round_trip(tmp_path):
     for i, wi in enumerate(w):
         Z = np.diag(omega**2 - wi**2) + 1j * wi * D
         np.testing.assert_allclose(H[i] @ Z, np.eye(12), atol=1e-9)
+
+
+def test_the_decomposition_lets_other_threads_run():
+    """A Dask worker answers the scheduler's heartbeats from another thread while the
+    decomposition runs (minutes on the turnout): the dense eig must release the GIL, as
+    numpy's does and scipy's does not (its gaps were the whole call). 600 states (~0.5 s)."""
+    rng = np.random.default_rng(2)
+    omega = np.sort(rng.uniform(100.0, 10000.0, 300))
+    B = rng.normal(size=(300, 300))
+    D = 20.0 * (B @ B.T) / 300
+    done = threading.Event()
+    took: list[float] = []
+
+    def decompose() -> None:
+        start = time.perf_counter()
+        complex_modes(omega, D)
+        took.append(time.perf_counter() - start)
+        done.set()
+
+    worker = threading.Thread(target=decompose)
+    last, longest = time.perf_counter(), 0.0
+    worker.start()
+    while not done.is_set():
+        time.sleep(0.005)
+        now = time.perf_counter()
+        longest, last = max(longest, now - last), now
+    worker.join()
+    assert took[0] > 0.1  # long enough for a hold to show
+    assert longest < 0.25 * took[0], (longest, took[0])

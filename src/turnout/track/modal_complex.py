@@ -8,7 +8,7 @@ Here the whole projection D = ΦᵀCΦ is kept:
 
     q̈ + D q̇ + Ω² q = Φᵀ f,     x = [q; q̇],  ẋ = A x + [0; I] Φᵀ f,  A = [[0, I], [−Ω², −D]].
 
-A = V Λ V⁻¹ is diagonalised once (dense ``scipy.linalg.eig`` of the 2m × 2m state matrix). The
+A = V Λ V⁻¹ is diagonalised once (dense ``numpy.linalg.eig`` of the 2m × 2m state matrix). The
 system is symmetric, so the right eigenvectors are v_j = [ψ_j; λ_j ψ_j] and, normalised so that
 ψ_jᵀ (2λ_j I + D) ψ_j = 1 (plain transpose), the left eigenvectors need no inverse of V:
 
@@ -121,7 +121,11 @@ def complex_modes(omega: FloatArray, D: FloatArray) -> ComplexModes:
     A[:m, m:] = np.eye(m)
     A[m:, :m] = -np.diag(omega**2)
     A[m:, m:] = -D
-    lam, V = sla.eig(A, overwrite_a=True, check_finite=False)
+    # numpy's eig, not scipy's: the same LAPACK geev, but numpy releases the GIL around it and
+    # scipy's wrapper holds it for the whole call (1,600 rows: 5 s of 5 s; the turnout's 7,200
+    # take minutes), which stops a Dask worker's heartbeat until the scheduler kills it
+    lam, V = np.linalg.eig(A)
+    lam, V = lam.astype(complex, copy=False), V.astype(complex, copy=False)
     keep = lam.imag >= 0.0  # LAPACK returns real eigenvalues with an exact zero imaginary part
     lam, psi = lam[keep], V[:m, keep]
     weights = np.where(lam.imag > 0.0, 2.0, 1.0)
