@@ -37,7 +37,7 @@ def main() -> None:
         ways = (("in sequence", "serial", None), dask_way)
         for label, executor, workers in ways:
             start = time.perf_counter()
-            summaries = study.run(executor, workers=workers).summaries
+            summaries = study.run(executor, workers=workers, reuse=False).summaries  # both run
             wall = time.perf_counter() - start
             cpu = sum(s["cpu_s"] for s in summaries)
             figures[label] = wall

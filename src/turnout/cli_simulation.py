@@ -98,6 +98,13 @@ def compare(
         typer.Option(help="Local Dask workers (default: one per core; 0: serial, here)."),
     ] = None,
     out: Annotated[Path, typer.Option("--out", file_okay=False)] = Path("results"),
+    reuse: Annotated[
+        bool,
+        typer.Option(
+            help="Read a run's complete result from --out where the same case, files and code "
+            "wrote it (--no-reuse: run every one again)."
+        ),
+    ] = True,
     json_: JsonOption = False,
 ) -> None:
     """Run the formulations side by side on Dask and write results/report.html."""
@@ -108,14 +115,20 @@ def compare(
     study = Study.comparison(
         route, cs.names(formulations), cs.frequencies("--cutoffs", cutoffs), quick=quick, out=out
     )
-    done = study.run(executor, scheduler=scheduler, workers=workers, progress=cs.progress(json_))
+    done = study.run(
+        executor, scheduler=scheduler, workers=workers, progress=cs.progress(json_), reuse=reuse
+    )
     report = done.report(out)
     if json_:
         cs.emit_json({"report": str(report), "runs": done.summaries, "wall_s": done.wall_s})
         return
     from turnout.report.agreement import agreement_rows
 
-    rows = [(s["label"], f"{s['cpu_s_per_simulated_s']:.1f} CPU s/s") for s in done.summaries]
+    read = " (read from an earlier run)"
+    rows = [
+        (s["label"], f"{s['cpu_s_per_simulated_s']:.1f} CPU s/s" + (read if s["reused"] else ""))
+        for s in done.summaries
+    ]
     rows.append(("wall time of the comparison", f"{done.wall_s:.0f} s"))
     cs.print_table("Compare", rows)
     cs.print_table("Agreement with fe", agreement_rows(done.agreement(out)), [report])

@@ -12,23 +12,17 @@ never changes, and costs one digest of its sources (~5 ms) per process.
 
 from __future__ import annotations
 
-import hashlib
 import os
 from pathlib import Path
 
-PACKAGE = Path(__file__).resolve().parent
+from turnout._version import PACKAGE, files_digest
+
 STAMP = "turnout-sources.digest"
 
 
 def _sources_digest() -> str:
     """Digest of the modules that compile anything (the others cannot make an entry stale)."""
-    digest = hashlib.blake2b(digest_size=16)
-    for path in sorted(PACKAGE.rglob("*.py")):
-        text = path.read_bytes()
-        if b"numba" in text:
-            digest.update(str(path.relative_to(PACKAGE)).encode())
-            digest.update(text)
-    return digest.hexdigest()
+    return files_digest(p for p in sorted(PACKAGE.rglob("*.py")) if b"numba" in p.read_bytes())
 
 
 def _cache_folders() -> list[Path]:

@@ -4,14 +4,17 @@ the report and its numbers."""
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
 
 import turnout
-from turnout.api.study import plan
+from turnout.api import study as study_module
+from turnout.api.study import INPUTS_ATTRIBUTE, inputs_digest, plan, run_task
 from turnout.errors import InputError
 from turnout.report.agreement import agreement_rows
+from turnout.results.netcdf import read_dataset, write_dataset
 from turnout.track.options import ModalComplexOptions, ModalOptions
 
 REPO = Path(__file__).resolve().parents[2]
@@ -124,3 +127,44 @@ def test_bad_executors_and_an_unreachable_scheduler(tmp_path):
     with pytest.raises(InputError, match=r"scheduler.*running Dask scheduler"):
         study.run(scheduler="tcp://127.0.0.1:9")  # the discard port: nothing listens
     assert not list(tmp_path.iterdir())  # nothing ran
+
+
+def test_a_finished_run_is_read_not_run_again(tmp_path, monkeypatch):
+    """A task Dask computes again after its worker was lost (or a study started again) finds
+    its complete result on disk, from the same inputs, and reads it."""
+    (task,) = plan(["through"], ["corunning"], [], tmp_path, quick=True)
+    first = run_task(task)
+    assert first["complete"] and not first["reused"]
+    written = read_dataset(task.output)
+    assert written.attrs[INPUTS_ATTRIBUTE] == inputs_digest(task)
+
+    def no_run(*args, **kwargs):
+        raise AssertionError("run again")
+
+    monkeypatch.setattr(study_module, "Simulation", no_run)
+    again = run_task(task)  # what Dask calls on the next worker
+    assert again == {**first, "reused": True}
+    (summary,) = turnout.Study([task], tmp_path).run("serial").summaries
+    assert summary["reused"] and summary["cpu_s"] == first["cpu_s"]
+    # another case, other code, no reuse asked for: the run is made (here: refused)
+    for other, reuse in [(replace(task, case=replace(task.case, distance_m=0.2)), True),
+                         (task, False)]:  # fmt: skip
+        with pytest.raises(AssertionError, match="run again"):
+            run_task(other, reuse)
+    with monkeypatch.context() as changed:
+        changed.setattr(study_module, "code_digest", lambda: "other code")
+        with pytest.raises(AssertionError, match="run again"):
+            run_task(task)
+    # an interrupted result of the same inputs, or a damaged file, is not read either
+    partial = written.assign_attrs(complete=0)
+    write_dataset(partial, task.output)
+    with pytest.raises(AssertionError, match="run again"):
+        run_task(task)
+    data = task.output.read_bytes()
+    task.output.write_bytes(data[: len(data) // 2])
+    with pytest.raises(AssertionError, match="run again"):
+        run_task(task)
+    monkeypatch.undo()
+    rerun = run_task(task)  # replaces the damaged file
+    assert not rerun["reused"] and turnout.Result.load(task.output).complete
+    assert (read_dataset(task.output)["Q"].values == written["Q"].values).all()

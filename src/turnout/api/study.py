@@ -5,11 +5,15 @@ formulation) pair and, on the through route, the modal cut-off study (``modal`` 
 over the crossing panel), each one run of :class:`~turnout.api.simulation.Simulation` written to
 its own netCDF file. :meth:`Study.run` runs them in this process one after the other
 (``executor="serial"``) or on Dask (``executor="dask"``): a local cluster on this machine's cores
-by default (one single-threaded worker process per core: the runs are CPU-bound and hold the
-GIL), or an existing cluster given by its scheduler address. The eigenmodes of each track
-model are computed once before the runs start, so the modal runs find them in the disk cache
-instead of computing them side by side. :meth:`StudyResult.report` writes the figures, the
-numbers and ``report.html`` (:mod:`turnout.report.html`).
+by default (one single-threaded worker process per core: the runs are CPU-bound), or an
+existing cluster given by its scheduler address. The eigenmodes of each track model are
+computed once before the runs start, so the modal runs find them in the disk cache instead of
+computing them side by side. A run whose complete result is already in its file, computed from
+the same inputs (case, the files it names, the code: :func:`inputs_digest`, kept in the
+result's attributes), is read instead of run again: a task Dask recomputes after losing a
+worker, or a comparison started again after an interruption, keeps what was finished.
+:meth:`StudyResult.report` writes the figures, the numbers and ``report.html``
+(:mod:`turnout.report.html`).
 
 >>> import turnout                                                        # doctest: +SKIP
 >>> study = turnout.Study.comparison(route="through", cutoffs=[750, 2000])  # doctest: +SKIP
@@ -19,6 +23,7 @@ PosixPath('results/report.html')
 
 from __future__ import annotations
 
+import json
 import os
 import time
 from collections.abc import Mapping, Sequence
@@ -26,11 +31,14 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
+from turnout._version import code_digest
 from turnout.api.result import Result
 from turnout.api.simulation import Simulation
 from turnout.atomic import require_writable_folder
+from turnout.cache import digest
 from turnout.errors import InputError
 from turnout.progress import ProgressArgument, reporting
+from turnout.results.netcdf import read_attributes
 from turnout.simulation.case import Case, load_case
 from turnout.track.registry import FORMULATIONS
 
@@ -61,6 +69,8 @@ COST_CPU_S_PER_S = {"cosim": 90.0, "fe": 65.0, "modal-complex": 47.0, "modal": 3
 """Rough coupled costs on the turnout (README): the longest runs are submitted first."""
 EXECUTORS = ("dask", "serial")
 SCHEDULER_TIMEOUT_S = 10.0
+INPUTS_ATTRIBUTE = "inputs_digest"
+"""The result attribute with the digest of the task's inputs (:func:`inputs_digest`)."""
 
 
 @dataclass(frozen=True)
@@ -151,13 +161,54 @@ def plan(
     return tasks
 
 
-def run_task(task: Task) -> dict[str, Any]:
+def inputs_digest(task: Task) -> str:
+    """Digest of what ``task``'s result depends on: its case (less the case file's name and
+    the output path), the contents of the files the case names (vehicle, model, profiles), its
+    label and the package's code (:func:`~turnout._version.code_digest`)."""
+    data = task.case.to_dict()
+    del data["source"], data["output"]
+    parts: list[str | bytes] = [json.dumps(data, sort_keys=True, default=str), task.label]
+    for key in ("vehicle", "model", "wheel_profile", "rail_profile"):
+        path = Path(str(data[key]))
+        parts.append(path.read_bytes() if data[key] and path.is_file() else b"")
+    return digest(*parts, code_digest())
+
+
+def finished(task: Task, inputs: str) -> dict[str, Any] | None:
+    """The attributes of ``task``'s result on disk if it is complete and was computed from
+    the same ``inputs`` (:func:`inputs_digest`), else None (no file, another case or code, an
+    interrupted run, or a file that cannot be read: it is computed again and replaced)."""
+    if not task.output.is_file():
+        return None
+    try:
+        attrs = read_attributes(task.output)  # the digest first, without the data
+        if attrs.get(INPUTS_ATTRIBUTE) != inputs or not int(attrs.get("complete", 0)):
+            return None
+        return dict(Result.load(task.output).dataset.attrs)  # and every variable reads back
+    except (OSError, ValueError, InputError):
+        return None
+
+
+def run_task(task: Task, reuse: bool = True) -> dict[str, Any]:
     """Run one task (on a Dask worker or here) and write its netCDF; returns its summary
-    (``wall_s``: wall time of the time stepping [s], like ``cpu_s`` without the build)."""
-    with Simulation(task.case) as sim:
-        result = sim.run(attrs={"label": task.label, "route": task.route})
-    written = result.save(task.output)  # NAME.partial.nc if the run was interrupted
-    attrs = result.dataset.attrs
+    (``wall_s``: wall time of the time stepping [s], like ``cpu_s`` without the build).
+
+    With ``reuse``, a complete result already at the task's output and computed from the same
+    inputs is read instead (``reused`` in the summary, with the times of the run that wrote
+    it): a task Dask computes again after losing its worker, or a study run again after an
+    interruption, keeps what was finished."""
+    inputs = inputs_digest(task)
+    attrs = finished(task, inputs) if reuse else None
+    reused = attrs is not None
+    if attrs is None:
+        with Simulation(task.case) as sim:
+            result = sim.run(
+                attrs={"label": task.label, "route": task.route, INPUTS_ATTRIBUTE: inputs}
+            )
+        written = result.save(task.output)  # NAME.partial.nc if the run was interrupted
+        attrs = dict(result.dataset.attrs)
+    else:
+        written = task.output
     return {
         "label": task.label,
         "route": task.route,
@@ -165,11 +216,12 @@ def run_task(task: Task) -> dict[str, Any]:
         "cutoff_hz": task.cutoff_hz,
         "static_correction": task.static_correction,
         "output": str(written),
-        "complete": result.complete,
+        "complete": bool(int(attrs["complete"])),
         "cpu_s": float(attrs["cpu_s"]),
-        "cpu_s_per_simulated_s": result.cpu_s_per_simulated_s,
+        "cpu_s_per_simulated_s": float(attrs["cpu_s_per_simulated_s"]),
         "track_dofs": attrs.get("track_dofs_text"),
         "wall_s": float(attrs["wall_s"]),
+        "reused": reused,
     }
 
 
@@ -214,27 +266,29 @@ def _connect(client_type: Any, address: str | None) -> Any:
         ) from None
 
 
-def _run_serial(tasks: Sequence[Task], progress: Any) -> list[dict[str, Any]]:
+def _run_serial(tasks: Sequence[Task], reuse: bool, progress: Any) -> list[dict[str, Any]]:
     out = []
     for i, task in enumerate(tasks):
-        out.append(run_task(task))
+        out.append(run_task(task, reuse))
         if progress is not None:
             progress(i + 1, len(tasks))
     return out
 
 
 def _run_dask(
-    tasks: Sequence[Task], scheduler: str | None, workers: int | None, progress: Any
+    tasks: Sequence[Task], scheduler: str | None, workers: int | None, reuse: bool, progress: Any
 ) -> list[dict[str, Any]]:
     import dask
     from dask.distributed import Client, LocalCluster, as_completed
 
     # the co-simulation starts its own track process: workers must be allowed children. A
-    # LAPACK call that holds the GIL for minutes (the dense eig of the complex modes, ~5 min
-    # cold, 5-9 min on a loaded machine) stops a worker's heartbeat: the scheduler's default
+    # call that holds the GIL for minutes stops a worker's heartbeat: the scheduler's default
     # 5-minute time-to-live then kills a busy, healthy worker and recomputes its task
-    # elsewhere, where the same happens (seen in make run). Our own cluster's nannies still
-    # notice a dead worker, so the time-to-live is off for it.
+    # elsewhere (seen in make run, when the complex modes' dense eig held it). The compiled
+    # kernels and that eig now release it (tests/test_jit_nogil.py, test_modal_complex.py),
+    # a recomputed task reads a finished result from disk (run_task), and on a loaded machine
+    # a heartbeat can still be late: our own cluster's nannies notice a dead worker, so the
+    # time-to-live stays off for it.
     config: dict[str, object] = {"distributed.worker.daemon": False}
     if scheduler is None:
         config["distributed.scheduler.worker-ttl"] = None
@@ -251,7 +305,7 @@ def _run_dask(
             # in submission order; `priority` makes it so on a busy remote cluster too)
             order = sorted(range(len(tasks)), key=lambda i: _expected_cost(tasks[i]), reverse=True)
             futures = {
-                client.submit(run_task, tasks[i], pure=False, priority=-rank): i
+                client.submit(run_task, tasks[i], reuse, pure=False, priority=-rank): i
                 for rank, i in enumerate(order)
             }
             results: list[dict[str, Any] | None] = [None] * len(tasks)
@@ -328,25 +382,30 @@ class Study:
         scheduler: str | None = None,
         workers: int | None = None,
         progress: ProgressArgument = None,
+        reuse: bool = True,
     ) -> StudyResult:
         """Run every task: on Dask (``executor="dask"``: a local cluster of ``workers``
         processes, default one per core, or the running cluster at ``scheduler``; one that
         does not answer within 10 s is an :class:`InputError`), or here one after the other
         (``"serial"``). The eigenmodes the modal runs need are computed first, once per
-        model. ``progress`` counts the finished runs (:mod:`turnout.progress`)."""
+        model. ``progress`` counts the finished runs (:mod:`turnout.progress`). ``reuse``: a
+        run whose complete result is already in its output file, computed from the same case,
+        files and code, is read, not run again (:func:`run_task`; False runs every one)."""
         if executor not in EXECUTORS:
             raise InputError("executor", executor, "one of " + ", ".join(map(repr, EXECUTORS)))
         if workers is not None and (isinstance(workers, bool) or workers < 1):
             raise InputError("workers", workers, "a number of worker processes >= 1")
+        if not isinstance(reuse, bool):
+            raise InputError("reuse", reuse, "True or False")
         if executor == "serial" and (scheduler is not None or workers is not None):
             raise InputError("executor", executor, "'dask' with a scheduler or workers")
         started = time.perf_counter()
         prepare_modes(self.tasks, progress if progress is True else None)
         with reporting(progress, "runs") as report:
             if executor == "serial":
-                summaries = _run_serial(self.tasks, report)
+                summaries = _run_serial(self.tasks, reuse, report)
             else:
-                summaries = _run_dask(self.tasks, scheduler, workers, report)
+                summaries = _run_dask(self.tasks, scheduler, workers, reuse, report)
         cases = {task.label: task.case for task in self.tasks}
         return StudyResult(summaries, time.perf_counter() - started, self.out, cases=cases)
 

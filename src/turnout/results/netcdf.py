@@ -106,6 +106,12 @@ def read_dataset(path: str | Path) -> xr.Dataset:
         return ds.load()
 
 
+def read_attributes(path: str | Path) -> dict[str, Any]:
+    """The global attributes of a netCDF file, its variables left unread."""
+    with xr.open_dataset(path, engine=ENGINE) as ds:
+        return dict(ds.attrs)
+
+
 def receptance_dataset(rec: Receptance, attrs: Mapping[str, Any] | None = None) -> xr.Dataset:
     """Receptance [m/N] on dims ``frequency`` [Hz] × ``response`` × ``load`` (point labels).
 
