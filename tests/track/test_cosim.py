@@ -193,3 +193,16 @@ def test_worker_shuts_down_cleanly(line):
     gc.collect()
     with pytest.raises(ProcessLookupError):
         os.kill(pid, 0)
+
+
+def test_a_daemonic_process_is_told_how_to_run_the_track(line, monkeypatch):
+    """A stock Dask worker (daemonic under its nanny) may not start the track's process: one
+    line with the fix instead of multiprocessing's bare AssertionError."""
+    import multiprocessing
+
+    model, matrices = line
+    monkeypatch.setitem(multiprocessing.current_process()._config, "daemon", True)
+    with pytest.raises(InputError, match=r"placement.*DASK_DISTRIBUTED__WORKER__DAEMON=False"):
+        FECoSimulation(model, 1e-5, matrices=matrices)
+    with FECoSimulation(model, 1e-5, matrices=matrices, placement="inline") as inline:
+        assert inline.placement == "inline"  # the fix it names works there

@@ -266,6 +266,21 @@ def _connect(client_type: Any, address: str | None) -> Any:
         ) from None
 
 
+def _require_process_workers(client: Any, address: str | None, tasks: Sequence[Task]) -> None:
+    """Before any run: the cosim runs that start a track process need workers that may start
+    processes, which a stock `dask worker` (daemonic under its nanny) may not."""
+    from turnout.track.cosim_transport import DAEMONIC_FIX, may_start_processes
+
+    if not any(getattr(t.case.options, "placement", None) == "process" for t in tasks):
+        return
+    daemonic = [w for w, may in client.run(may_start_processes).items() if not may]
+    if daemonic:
+        raise InputError(
+            "scheduler", address, f"a cluster whose workers may start processes, for the "
+            f"cosim runs' track process ({len(daemonic)} of its workers cannot): {DAEMONIC_FIX}",
+        )  # fmt: skip
+
+
 def _run_serial(tasks: Sequence[Task], reuse: bool, progress: Any) -> list[dict[str, Any]]:
     out = []
     for i, task in enumerate(tasks):
@@ -301,6 +316,8 @@ def _run_dask(
             )
         client = _connect(Client, scheduler) if cluster is None else Client(cluster)
         try:
+            if cluster is None:
+                _require_process_workers(client, scheduler, tasks)
             # longest first, so that the last task to finish is a short one (Dask takes them
             # in submission order; `priority` makes it so on a busy remote cluster too)
             order = sorted(range(len(tasks)), key=lambda i: _expected_cost(tasks[i]), reverse=True)

@@ -67,6 +67,11 @@ KINDS = ("static", "evaluate", "advance", "quit")
 START_METHODS = ("spawn", "forkserver")
 STARTUP_TIMEOUT_S = 120.0
 """Least wait for the worker's start-up (a fresh interpreter, imports, the model unpickled)."""
+DAEMONIC_FIX = (
+    "start the Dask workers with DASK_DISTRIBUTED__WORKER__DAEMON=False (or `dask worker "
+    "--no-nanny`), or run cosim with the option placement = 'inline'"
+)
+"""What to do where the track's process cannot be started (:func:`may_start_processes`)."""
 _OK, _ERROR = 0.0, 1.0
 
 Reply = tuple[FloatArray, FloatArray, FloatArray, FloatArray]
@@ -113,6 +118,12 @@ class TrackServer:
                 self._H.clear()
             H = self._H[key] = self.fe.load_map(points)
         return H
+
+
+def may_start_processes() -> bool:
+    """Whether this process may start the track's worker process: a daemonic one may not
+    (multiprocessing forbids it), and a Dask worker under a nanny is daemonic by default."""
+    return not mp.current_process().daemon
 
 
 def _forces(points: ContactPoints, forces: FloatArray | None) -> FloatArray:
@@ -188,6 +199,11 @@ class ProcessChannel:
     ) -> None:
         self.timeout_s = require_positive("timeout_s", timeout_s)
         require_choice("start_method", start_method, START_METHODS)
+        if not may_start_processes():  # rather than multiprocessing's bare AssertionError
+            raise InputError(
+                "placement", "process", f"not in a daemonic process, which cannot start the "
+                f"track's process: {DAEMONIC_FIX}",
+            )  # fmt: skip
         self.rails = model.rail_names
         self._rail_index = {name: i for i, name in enumerate(self.rails)}
         context: Any = mp.get_context(start_method)
