@@ -304,6 +304,10 @@ def test_quick_compare_in_this_process(tmp_path: Path) -> None:
     assert [r["label"] for r in data["runs"]] == ["through-corunning"]
     assert data["report"] == str(tmp_path / "report.html") and data["wall_s"] > 0
     assert (tmp_path / "agreement.json").exists() and (tmp_path / "through-corunning.nc").exists()
+    # again: the finished run is read, unless --no-reuse asks for it to be run again
+    for extra, reused in (([], True), (["--no-reuse"], False)):
+        again = json.loads(runner.invoke(app, [*args, *extra]).stdout)
+        assert [r["reused"] for r in again["runs"]] == [reused]
     bad = runner.invoke(app, ["compare", "--quick", "--formulations", "abaqus", "--json"])
     assert bad.exit_code == 2 and "abaqus" in bad.stderr
 
