@@ -34,7 +34,8 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
-PACKAGE = Path(__file__).resolve().parent
+from turnout._version import PACKAGE, files_digest
+
 STAMP = "turnout-sources.digest"
 GUARDED: list[Path] = [PACKAGE]
 """The folders whose compiled functions :func:`guard_numba_cache` looks after."""
@@ -43,13 +44,7 @@ _CACHING = "numba.core.caching"
 
 def _sources_digest() -> str:
     """Digest of the modules that compile anything (the others cannot make an entry stale)."""
-    digest = hashlib.blake2b(digest_size=16)
-    for path in sorted(PACKAGE.rglob("*.py")):
-        text = path.read_bytes()
-        if b"numba" in text:
-            digest.update(str(path.relative_to(PACKAGE)).encode())
-            digest.update(text)
-    return digest.hexdigest()
+    return files_digest(p for p in sorted(PACKAGE.rglob("*.py")) if b"numba" in p.read_bytes())
 
 
 def _cache_folders() -> list[Path]:

@@ -35,7 +35,7 @@ class SingularMatrixError(TurnoutError, ArithmeticError):
     """A zero pivot: the matrix is singular (or needs pivoting) at the given column."""
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _symbolic(n, Ap, Ai):
     parent = np.full(n, -1, dtype=np.int64)
     flag = np.empty(n, dtype=np.int64)
@@ -56,7 +56,7 @@ def _symbolic(n, Ap, Ai):
     return parent, lp
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _numeric(n, Ap, Ai, Ax, lp, parent, Li, Lx, D, zero_rtol, zero):
     y = np.zeros(n, dtype=Ax.dtype)
     flag = np.empty(n, dtype=np.int64)
@@ -106,7 +106,7 @@ def _numeric(n, Ap, Ai, Ax, lp, parent, Li, Lx, D, zero_rtol, zero):
     return n
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _forward_in_place(lp, Li, Lx, X):
     n = lp.shape[0] - 1
     for c in range(X.shape[1]):
@@ -116,7 +116,7 @@ def _forward_in_place(lp, Li, Lx, X):
                 X[Li[p], c] -= Lx[p] * xj
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _backward_in_place(lp, Li, Lx, X):
     n = lp.shape[0] - 1
     for c in range(X.shape[1]):
@@ -127,7 +127,7 @@ def _backward_in_place(lp, Li, Lx, X):
             X[j, c] = acc
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _solve_in_place(lp, Li, Lx, D, X):
     n = D.shape[0]
     for c in range(X.shape[1]):

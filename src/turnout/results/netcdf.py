@@ -16,6 +16,7 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Any, Final, Protocol
 
+import dask
 import numpy as np
 import xarray as xr
 from numpy.typing import NDArray
@@ -112,7 +113,10 @@ def write_dataset(ds: xr.Dataset, path: str | Path, attrs: Mapping[str, Any] | N
             out.to_netcdf(temporary, engine=ENGINE)
         return target
     encoded = io.BytesIO()
-    out.to_netcdf(encoded, engine=ENGINE)
+    # inside a Dask worker xarray would take a distributed lock named after the target, which
+    # the scheduler cannot know for an in-memory file; the dataset is in memory: no Dask here
+    with dask.config.set(scheduler="synchronous"):
+        out.to_netcdf(encoded, engine=ENGINE)
     data = encoded.getbuffer()
     with atomic_output(target, size=data.nbytes) as temporary:
         temporary.write_bytes(data)
@@ -123,6 +127,12 @@ def read_dataset(path: str | Path) -> xr.Dataset:
     """A turnout netCDF file, fully loaded into memory and closed (so it can be replaced)."""
     with xr.open_dataset(path, engine=ENGINE) as ds:
         return ds.load()
+
+
+def read_attributes(path: str | Path) -> dict[str, Any]:
+    """The global attributes of a netCDF file, its variables left unread."""
+    with xr.open_dataset(path, engine=ENGINE) as ds:
+        return dict(ds.attrs)
 
 
 def receptance_dataset(rec: Receptance, attrs: Mapping[str, Any] | None = None) -> xr.Dataset:
