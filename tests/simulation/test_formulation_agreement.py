@@ -38,7 +38,7 @@ ahead of the first, and the rails end free there, half a span beyond the last sl
 the full model's ends; within a few metres the rail's bending deflection under a wheel has
 decayed to nothing (the characteristic length of a rail on pads and ballast is below 1 m), and
 ``fe`` on the short through model gives P1 and P2 within 0.2 % of ``fe`` on the full route
-(216.6 / 182.6 kN against 216.8 / 182.9 kN in ``results/agreement.json``). Every formulation
+(230.7 / 184.9 kN on the short model with the Kik–Piotrowski contact; see ``results/agreement.json`` for the full route's). Every formulation
 is built from the short model itself, as ``make run`` builds it from the full one: its modes
 below the cut-off, its complex modes, its co-running tuning along the rails the wheels reach.
 So the check compares the formulations on one FE model, which is what the paper's claim is
@@ -96,10 +96,11 @@ QUANTITIES = (
 CROSSING_WHEEL, SWITCH_WHEEL = "axle1_right", "axle1_left"
 KNOWN_MISSES = {
     ("through", "RMS axle1_right", "modal"): (
-        "−6.25 % measured: after the nose impact the crossing wheel leaves the nose (our assumed "
-        "crossing geometry, issue 15); with modal's diagonal damping law the flight lasts "
-        "14.1 ms against fe's 16.0 ms and the landing peaks at 149 kN against 174 kN, while "
-        "modal-complex (the same modes, the whole ΦᵀCΦ) flies 15.9 ms and lands with 176 kN"
+        "−6.62 % measured (Kik–Piotrowski contact): after the nose impact the crossing wheel "
+        "leaves the nose (our assumed crossing geometry, issue 15); with modal's diagonal "
+        "damping law the flight lasts 14.2 ms against fe's 16.4 ms and the landing peaks at "
+        "149 kN against 176 kN, while modal-complex (the same modes, the whole ΦᵀCΦ) flies "
+        "16.4 ms and lands with 178 kN"
     ),
 }
 """The checks the formulations do not meet yet (issue 12 stays open on them), each marked a
