@@ -197,3 +197,17 @@ def test_a_really_read_only_cache_folder(root: Path, tmp_path: Path) -> None:
         assert cache.load("modes", "c") is None
     finally:
         root.chmod(0o755)
+
+
+def test_a_virtual_file_system_is_no_full_disk() -> None:
+    # /proc reports no size: refused up front as a place for files, not as a full disk
+    import os
+
+    from turnout.atomic import free_bytes, require_writable_file
+    from turnout.errors import InputError
+
+    if not os.path.isdir("/proc"):
+        pytest.skip("no /proc here")
+    assert free_bytes("/proc") is None
+    with pytest.raises(InputError, match="virtual"):
+        require_writable_file("--out", "/proc/x.nc")

@@ -54,9 +54,12 @@ def free_bytes(folder: str | Path) -> int | None:
     """Bytes free for this user on the file system of ``folder`` (or of its nearest existing
     parent); None where that cannot be told."""
     try:
-        return shutil.disk_usage(_nearest_existing(Path(folder))).free
+        usage = shutil.disk_usage(_nearest_existing(Path(folder)))
     except OSError:
         return None
+    # a virtual file system (/proc, /sys) reports no size at all: not a full disk; writing
+    # there fails with its own error, which names the path
+    return None if usage.total == 0 else usage.free
 
 
 def require_space(path: str | Path, size: int) -> None:
@@ -119,6 +122,12 @@ def require_writable_folder(parameter: str, folder: str | Path) -> Path:
     base = _nearest_existing(path)
     if not base.is_dir() or not os.access(base, os.W_OK | os.X_OK):
         raise InputError(parameter, str(path), f"a folder this user can write ({base} is not)")
+    try:
+        virtual = shutil.disk_usage(base).total == 0
+    except OSError:
+        virtual = False
+    if virtual:  # /proc, /sys: root may "write" there, but no file can be made
+        raise InputError(parameter, str(path), f"a folder on a disk ({base} is a virtual one)")
     return path
 
 
