@@ -37,10 +37,11 @@ cross-sections. What is left out is track more than 2.4 m behind the last wheel 
 ahead of the first, and the rails end free there, half a span beyond the last sleeper, as at
 the full model's ends; within a few metres the rail's bending deflection under a wheel has
 decayed to nothing (the characteristic length of a rail on pads and ballast is below 1 m), and
-``fe`` on the short through model gives P1 and P2 within 0.2 % of ``fe`` on the full route
-(230.7 / 184.9 kN on the short model with the Kik–Piotrowski contact; see ``results/agreement.json`` for the full route's). Every formulation
-is built from the short model itself, as ``make run`` builds it from the full one: its modes
-below the cut-off, its complex modes, its co-running tuning along the rails the wheels reach.
+``fe`` on the short through model gives P1 and P2 within 1 % of ``fe`` on the full route
+(230.7 / 184.9 kN against 228.6 / 185.0 kN in ``results/agreement.json``, both with the
+Kik–Piotrowski contact of the cases). Every formulation is built from the short model
+itself, as ``make run`` builds it from the full one: its modes below the cut-off, its complex
+modes, its co-running tuning along the rails the wheels reach.
 So the check compares the formulations on one FE model, which is what the paper's claim is
 about, and the features that test each formulation are all there: the impact at the nose
 (modal truncation and damping), wheels on two rail bodies at once on shared sleepers (wing
