@@ -35,10 +35,12 @@ Per wheel and rail body, at the pose (Δy, φ) and the wheel's track position x:
   angle from the rail's slope there), which :func:`~turnout.contact.wheel_rail.contact_forces`
   turns into creepages and creep forces exactly as for a Hertzian candidate.
 
-Why the window is tied to the table's candidate: scanning the whole wheel (2,700 samples) per
-evaluation costs ~25 µs a pair; the window, ~2 µs. A second valley more than 20 mm from the
-deepest one is the other slot's (or no contact). A patch running into the window's end or the
-split is truncated there (the kernel's patch ends at the last sample).
+Cost: 8–18 µs a wheel evaluation against Hertz's 1.4–1.8 µs (``benchmarks/kp_step.py``), most
+of it the patch's strip integrals (one complete elliptic integral pair a strip) and the window's
+separation on two slices. Why the window is tied to the table's candidate: scanning the whole
+wheel (2,700 samples) per evaluation costs ~25 µs a pair; the window, ~2 µs. A second valley
+more than 20 mm from the deepest one is the other slot's (or no contact). A patch running into
+the window's end or the split is truncated there (the kernel's patch ends at the last sample).
 """
 
 from __future__ import annotations
