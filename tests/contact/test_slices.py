@@ -267,3 +267,33 @@ def test_cached_table_reads_back_what_it_built(tmp_path: Path) -> None:
         rebuilt = cached_table(wheel, rail, (-0.015, -0.005), n_phi=5, cache_dir=tmp_path)
     np.testing.assert_array_equal(rebuilt.data, built.data)
     assert len(list(tmp_path.glob("contact-*.entry"))) == 2
+
+
+def test_a_cached_table_of_another_shape_is_rebuilt_and_replaced(
+    tmp_path: Path, monkeypatch
+) -> None:
+    # an intact entry (its checksum right) whose arrays are not this grid's table: damaged
+    from turnout import cache
+    from turnout.cache import CacheWarning
+    from turnout.contact.profiles import manchester_wheel
+    from turnout.contact.sampling import sample
+    from turnout.contact.table import cached_table
+
+    wheel = sample(manchester_wheel(), 5e-5)
+    rail = sample(manchester_rail(), 5e-5)
+    keys: list[str] = []
+    store = cache.store
+
+    def recording(kind: str, content: str, *args, **kwargs):
+        keys.append(content)
+        return store(kind, content, *args, **kwargs)
+
+    monkeypatch.setattr(cache, "store", recording)
+    built = cached_table(wheel, rail, (-0.015, -0.005), n_phi=5, cache_dir=tmp_path)
+    wrong = {"grid": np.zeros(5), "data": np.zeros((2, 3, 2, built.data.shape[-1]))}
+    store("contact", keys[0], wrong, folder=tmp_path)
+    with pytest.warns(CacheWarning, match="unusable"):
+        rebuilt = cached_table(wheel, rail, (-0.015, -0.005), n_phi=5, cache_dir=tmp_path)
+    np.testing.assert_array_equal(rebuilt.data, built.data)
+    again = cached_table(wheel, rail, (-0.015, -0.005), n_phi=5, cache_dir=tmp_path)  # replaced
+    np.testing.assert_array_equal(again.data, built.data)

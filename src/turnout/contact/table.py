@@ -187,13 +187,21 @@ def cached_table(
         *(a for p in (wheel, rail) for a in ((p.y0, p.h), p.z, p.slope, p.curvature)),
         grid,
     )
-    stored = cache.load("contact", key, cache_dir)
-    if stored is not None:
-        g, data = stored.arrays["grid"], stored.arrays["data"]
+
+    def decode(entry: cache.Entry) -> ContactTable:
+        n_dy = math.ceil((float(dy_range[1]) - float(dy_range[0])) / ddy - 1e-9) + 1
+        shape = (n_phi, n_dy, 2, N_FIELDS)
+        g, data = entry.arrays["grid"], entry.arrays["data"]
+        if data.shape != shape or g.shape != (5,):  # not this grid's table: damaged
+            raise ValueError(f"table {data.shape}, grid {g.shape}; expected {shape}, (5,)")
         return ContactTable(
             data, float(g[0]), float(g[1]), float(g[2]), float(g[3]), float(g[4]),
             wheel.name, rail.name,
         )  # fmt: skip
+
+    stored = cache.load_as("contact", key, decode, cache_dir)
+    if stored is not None:
+        return stored
     table = build_table(wheel, rail, dy_range, phi_max, ddy, n_phi, split)
     grid_out = np.array([table.dy0, table.ddy, table.phi0, table.dphi, table.split])
     cache.store("contact", key, {"grid": grid_out, "data": table.data}, folder=cache_dir)
