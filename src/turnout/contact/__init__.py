@@ -1,4 +1,5 @@
-"""Wheel–rail contact: profiles, contact geometry and tables, Hertz, Polach creep forces.
+"""Wheel–rail contact: profiles, contact geometry and tables, Hertz or Kik–Piotrowski patches,
+FASTSIM or Polach creep forces.
 
 Axes everywhere: track x forward, y to the right, z down; profiles in side-local axes (y towards
 the field side, z down), the left side mirrored. Modules:
@@ -11,7 +12,11 @@ the field side, z down), the left side mirrored. Modules:
 * :mod:`~turnout.contact.hertz`, :mod:`~turnout.contact.kalker`, :mod:`~turnout.contact.creep`,
   :mod:`~turnout.contact.creepage` — normal and tangential contact;
 * :mod:`~turnout.contact.kik_piotrowski` — non-Hertzian (Kik–Piotrowski) normal contact on the
-  separation function, several valleys merged into one patch (not yet used by the simulation);
+  separation function, several valleys merged into one patch; :mod:`~turnout.contact.kp_step`
+  the same inside the compiled step (``[contact] normal = "kik-piotrowski"``);
+* :mod:`~turnout.contact.fastsim`, :mod:`~turnout.contact.fastsim_table` — Kalker's FASTSIM;
+* :mod:`~turnout.contact.slices`, :mod:`~turnout.contact.sliced_contact` — rails whose section
+  varies along the track;
 * :mod:`~turnout.contact.wheel_rail` — the compiled per-wheel evaluation and its index constants;
 * :mod:`~turnout.contact.model` — :class:`WheelRailContact`, assembled from profiles.
 """
