@@ -75,6 +75,7 @@ __all__ = [
     "analyse_stiffness",
     "assemble",
     "compare_receptance",
+    "contact_patch",
     "count_eigenvalues_below",
     "eigenmodes_below",
     "export_model",
@@ -102,6 +103,7 @@ if TYPE_CHECKING:  # the names as a type checker sees them (at run time: __getat
         analyse_stiffness,
         compare_receptance,
     )
+    from turnout.api.contact import contact_patch
     from turnout.api.model import export_model, plot_model
     from turnout.api.moving_load import analyse_moving_load
     from turnout.api.result import Result

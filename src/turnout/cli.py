@@ -327,6 +327,35 @@ def compare_receptance(
     cs.print_table("Receptance comparison", rows, [Path(p) for p in summary["files"]])
 
 
+@app.command("contact-patch")
+def contact_patch(
+    shift_mm: Annotated[
+        float, typer.Option("--shift-mm", help="Lateral shift of the wheelset [mm].")
+    ] = 0.0,
+    load_kn: Annotated[float, typer.Option("--load-kN", help="Wheel load [kN].")] = 54.55,
+    json_: JsonOption = False,
+    out: OutOption = Path("results"),
+) -> None:
+    """The right wheel's tread contact (S1002 on UIC60 1:40): the Kik–Piotrowski patches
+    beside the Hertz ellipse of the same load, and their figure."""
+    from turnout.api.contact import contact_patch as patch_of
+
+    done = patch_of(shift_mm, load_kn, out=out)
+    summary = done.summary()
+    if json_:
+        cs.emit_json(summary)
+        return
+    rows: list[tuple[str, object]] = []
+    for i, p in enumerate(summary["kik_piotrowski"], 1):
+        rows.append((f"Kik–Piotrowski patch {i}", (
+            f"{p['load_kN']:.1f} kN, {p['area_mm2']:.1f} mm², {p['width_mm']:.1f} mm wide, "
+            f"p_max {p['pmax_MPa']:.0f} MPa"
+        )))  # fmt: skip
+    h = summary["hertz"]
+    rows.append(("Hertz", f"a {h['a_mm']:.2f} mm, b {h['b_mm']:.2f} mm, {h['area_mm2']:.1f} mm²"))
+    cs.print_table("Contact patch", rows, done.files)
+
+
 @app.command("moving-load")
 def moving_load(
     model: ModelOption = "plain-line",

@@ -10,7 +10,9 @@
 * :mod:`turnout.api.moving_load`: prescribed wheel loads moving along a track formulation, as
   files (:func:`analyse_moving_load`);
 * :mod:`turnout.api.model`: a model as an Abaqus deck, a VTU file or its top view
-  (:func:`export_model`, :func:`plot_model`).
+  (:func:`export_model`, :func:`plot_model`);
+* :mod:`turnout.api.contact`: one wheel's contact patch, Kik–Piotrowski beside Hertz
+  (:func:`contact_patch`).
 
 The command line (:mod:`turnout.cli`) is a shell around these. The names load on first use.
 """
@@ -31,6 +33,7 @@ NAMES = {
     "analyse_modes": "turnout.api.analyses",
     "compare_receptance": "turnout.api.analyses",
     "analyse_moving_load": "turnout.api.moving_load",
+    "contact_patch": "turnout.api.contact",
     "export_model": "turnout.api.model",
     "plot_model": "turnout.api.model",
 }
