@@ -24,9 +24,10 @@ from __future__ import annotations
 import logging
 import re
 from collections import Counter
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import NamedTuple
+from typing import NamedTuple, TypeVar
 
 import numpy as np
 
@@ -609,17 +610,20 @@ def _exact(record: Record, key: str, derived: float) -> float:
     return value if abs(value - derived) <= 1e-9 * max(abs(value), abs(derived)) else derived
 
 
-def _float(record: Record, key: str) -> float:
+T = TypeVar("T")
+
+
+def _parsed(record: Record, key: str, parse: Callable[[str], T], what: str) -> T:
     text = record.require(key)
     try:
-        return float(text)
+        return parse(text)
     except ValueError:
-        raise record.where.error(f"bad number {text!r} for {key}") from None
+        raise record.where.error(f"bad {what} {text!r} for {key}") from None
+
+
+def _float(record: Record, key: str) -> float:
+    return _parsed(record, key, float, "number")
 
 
 def _int(record: Record, key: str) -> int:
-    text = record.require(key)
-    try:
-        return int(text)
-    except ValueError:
-        raise record.where.error(f"bad integer {text!r} for {key}") from None
+    return _parsed(record, key, int, "integer")
