@@ -110,9 +110,8 @@ class KPSurfaces(NamedTuple):
 
 class KPWork(NamedTuple):
     """Scratch of one wheel's evaluation on a pair of slices (reused: allocates nothing):
-    :func:`kp_patches`' arrays and its output ``patches``, each slice's own candidates
-    ``geo_a``, ``geo_b`` and the blend at a yawed candidate's lead ``geo_lead`` (2, N_FIELDS),
-    the slots' weights of slice b ``w`` (2,)."""
+    :func:`kp_patches`' arrays and its output ``patches``, slice a's own candidates ``geo_a``
+    (2, N_FIELDS), the slots' weights of slice b ``w`` (2,)."""
 
     values: FloatArray
     radius: FloatArray
@@ -120,8 +119,6 @@ class KPWork(NamedTuple):
     kp: FloatArray
     patches: FloatArray
     geo_a: FloatArray
-    geo_b: FloatArray
-    geo_lead: FloatArray
     w: FloatArray
 
 
@@ -162,8 +159,7 @@ def kp_work(surfaces: KPSurfaces) -> KPWork:
     n = int(2.0 * surfaces.half_window / (surfaces.wheel_h * surfaces.stride)) + 3
     return KPWork(
         np.zeros(n), np.zeros(n), np.zeros(n), np.zeros((MAX_PATCHES, N_KP)),
-        np.zeros((2, MAX_PATCHES, N_PATCH)), np.zeros((2, N_FIELDS)), np.zeros((2, N_FIELDS)),
-        np.zeros((2, N_FIELDS)), np.zeros(2),
+        np.zeros((2, MAX_PATCHES, N_PATCH)), np.zeros((2, N_FIELDS)), np.zeros(2),
     )  # fmt: skip
 
 

@@ -97,16 +97,31 @@ def window_lookup(x_a, x_b, data_a, data_b, dy0, ddy, phi0, dphi, x, dy, phi, ou
         return status
     status |= table_lookup(data_b, dy0, ddy, phi0, dphi, dy, phi, work)
     for k in range(2):
-        va = out[k, VALID]
-        vb = work[k, VALID]
-        if va > 0.0 and vb > 0.0:
-            for f in range(VALID):
-                out[k, f] = (1.0 - w) * out[k, f] + w * work[k, f]
-        elif vb > 0.0:
-            for f in range(VALID):
-                out[k, f] = work[k, f]
-        out[k, VALID] = (1.0 - w) * va + w * vb
+        blend_slot(out, work, k, w, out)
     return status
+
+
+@numba.njit(cache=True, nogil=True)
+def blend_slot(geo_a, geo_b, k, w, out):
+    """Slot ``k`` of two slices' candidates ``geo_a``, ``geo_b`` (2, N_FIELDS) blended with the
+    weight ``w`` of b into ``out[k]`` (``out`` may be ``geo_a``; ``geo_b`` unread where w <= 0):
+    both valid, linearly; valid in one only, that one's fields; VALID the blended weight."""
+    va = geo_a[k, VALID]
+    if w <= 0.0:
+        for f in range(N_FIELDS):
+            out[k, f] = geo_a[k, f]
+        return
+    vb = geo_b[k, VALID]
+    if va > 0.0 and vb > 0.0:
+        for f in range(VALID):
+            out[k, f] = (1.0 - w) * geo_a[k, f] + w * geo_b[k, f]
+    elif vb > 0.0:
+        for f in range(VALID):
+            out[k, f] = geo_b[k, f]
+    else:
+        for f in range(VALID):
+            out[k, f] = geo_a[k, f]
+    out[k, VALID] = (1.0 - w) * va + w * vb
 
 
 @numba.njit(cache=True, nogil=True)
@@ -180,18 +195,27 @@ def window_wheel_contact(
     side, speed, curvature, x, ws, rail, cand, total, geo, work, kw,
 ):  # fmt: skip
     """:func:`sliced_wheel_contact` between two slices given by their tables (the coupled
-    loop's per-pair window, :func:`window_lookup`) and their rows ``ia``, ``ib`` in
-    ``surfaces`` (:class:`~turnout.contact.kp_step.KPSurfaces`, read only for the
-    Kik–Piotrowski normal contact); returns the table status."""
+    loop's per-pair window, blended as :func:`window_lookup` does) and their rows ``ia``,
+    ``ib`` in ``surfaces`` (:class:`~turnout.contact.kp_step.KPSurfaces`, read only for the
+    Kik–Piotrowski normal contact); ``geo`` and ``work`` (2, N_FIELDS) scratch (``work``
+    holds slice b's own candidates); returns the table status."""
     dy, dz, phi = pose_kernel(
         side, ws[WS_Y], ws[WS_Z], ws[WS_PHI], ws[WS_PSI], params[P_B], params[P_R0],
         params[P_YRAIL], rail[RAIL_DY], rail[RAIL_DZ], rail[RAIL_PHI],
     )  # fmt: skip
-    status = window_lookup(x_a, x_b, data_a, data_b, dy0, ddy, phi0, dphi, x, dy, phi, geo, work)
+    # each slice's own candidates once (``kw.geo_a``; slice b's in ``work``), then each slot
+    # blended where its contact lies
+    geo_a, geo_b = kw.geo_a, work
+    status = table_lookup(data_a, dy0, ddy, phi0, dphi, dy, phi, geo_a)
+    two = x_b > x_a
+    if two:
+        status |= table_lookup(data_b, dy0, ddy, phi0, dphi, dy, phi, geo_b)
+    w = min(max((x - x_a) / (x_b - x_a), 0.0), 1.0) if two else 0.0
     yaw = ws[WS_PSI]
     for k in range(2):
-        kw.w[k] = 0.0 if x_b <= x_a else min(max((x - x_a) / (x_b - x_a), 0.0), 1.0)
-        if x_b <= x_a or yaw == 0.0 or geo[k, VALID] <= 0.0:
+        kw.w[k] = w
+        blend_slot(geo_a, geo_b, k, w, geo)
+        if not two or yaw == 0.0 or geo[k, VALID] <= 0.0:
             continue
         # a yawed wheel's contact point lies x_c off the axle (module doc of wheel_rail): the
         # rail's section there, once (x_c changes by µm with the section's blend)
@@ -199,19 +223,11 @@ def window_wheel_contact(
             geo[k, GAMMA], math.tan(geo[k, GAMMA]), 0.0, geo[k, Y_RAIL], geo[k, Z_RAIL], side,
             params, ws, rail,
         )[6]  # fmt: skip
-        x_k = x + lead
-        status |= window_lookup(
-            x_a, x_b, data_a, data_b, dy0, ddy, phi0, dphi, x_k, dy, phi, kw.geo_lead, kw.geo_b
-        )
-        for f in range(N_FIELDS):
-            geo[k, f] = kw.geo_lead[k, f]
-        kw.w[k] = min(max((x_k - x_a) / (x_b - x_a), 0.0), 1.0)
+        kw.w[k] = min(max((x + lead - x_a) / (x_b - x_a), 0.0), 1.0)
+        blend_slot(geo_a, geo_b, k, kw.w[k], geo)
     if params[P_NORMAL] == NORMAL_KP:
-        table_lookup(data_a, dy0, ddy, phi0, dphi, dy, phi, kw.geo_a)
-        if x_b > x_a:
-            table_lookup(data_b, dy0, ddy, phi0, dphi, dy, phi, kw.geo_b)
         kp_patches(
-            geo, kw.geo_a, kw.geo_b, dz, dy, phi, yaw, params[P_R0], params[P_ESTAR],
+            geo, geo_a, geo_b, dz, dy, phi, yaw, params[P_R0], params[P_ESTAR],
             CONFORMAL / params[P_R0], surfaces, ia, ib, kw.w, kw,
         )  # fmt: skip
     contact_forces(

@@ -207,15 +207,10 @@ def contact_forces(
                     row[PATCH_GAMMA], math.tan(row[PATCH_GAMMA]), d_gamma, row[PATCH_YR] + d_eta,
                     row[PATCH_ZR] + d_zeta, side, params, ws, rail,
                 )  # fmt: skip
-                load, a, b = row[PATCH_N], row[PATCH_A], row[PATCH_B]
-                if weight < 1.0:  # a slot in one slice only: a share, as a Hertz candidate's
-                    load *= weight
-                    shrink = weight ** (1.0 / 3.0)
-                    a *= shrink
-                    b *= shrink
                 _patch_forces(
-                    frame, r0 + row[PATCH_ZW] + d_radius, load, a, b, row[PATCH_DELTA], first,
-                    ftab, params, side, speed, curvature, ws, rail, cand[k], total,
+                    frame, r0 + row[PATCH_ZW] + d_radius, row[PATCH_N], row[PATCH_A],
+                    row[PATCH_B], weight, row[PATCH_DELTA], first, ftab, params, side, speed,
+                    curvature, ws, rail, cand[k], total,
                 )  # fmt: skip
                 first = False
             continue
@@ -226,13 +221,8 @@ def contact_forces(
         A = 0.5 * frame[1] / radius
         B = max(0.5 * (geo[k, CURV_WHEEL] + geo[k, CURV_RAIL]), CONFORMAL * A)
         load, a, b = hertz_contact(htab, hdu, A, B, params[P_ESTAR], delta)
-        if weight < 1.0:  # a fading candidate carries a share of the load on a smaller patch
-            load *= weight
-            shrink = weight ** (1.0 / 3.0)
-            a *= shrink
-            b *= shrink
         _patch_forces(
-            frame, radius + d_radius, load, a, b, delta, True, ftab, params, side, speed,
+            frame, radius + d_radius, load, a, b, weight, delta, True, ftab, params, side, speed,
             curvature, ws, rail, cand[k], total,
         )  # fmt: skip
     total[T_RX] = -total[T_FX]
@@ -280,13 +270,20 @@ def _set_point(cand_k, frame, radius, side):
 
 @numba.njit(cache=True, nogil=True)
 def _patch_forces(
-    frame, radius, load, a, b, delta, first, ftab, params, side, speed, curvature, ws, rail,
-    cand_k, total,
+    frame, radius, load, a, b, weight, delta, first, ftab, params, side, speed, curvature, ws,
+    rail, cand_k, total,
 ):  # fmt: skip
     """Creepages and creep forces of one patch (normal ``load`` [N] on the ellipse ``a``,
-    ``b`` [m], approach ``delta`` [m]) at ``frame`` (:func:`_frame`); added to ``total`` and
-    written to ``cand_k`` (its geometry and forces if ``first``, else only the load and the
-    load-weighted rolling radius)."""
+    ``b`` [m], approach ``delta`` [m]) at ``frame`` (:func:`contact_frame`); added to ``total``
+    and written to ``cand_k`` (its geometry and forces if ``first``, else only the load and the
+    load-weighted rolling radius). A candidate of table weight ``weight`` < 1 (a valley that
+    appears or disappears within a cell or between slices) carries that share of the load on a
+    patch shrunk as Hertz's would be under it."""
+    if weight < 1.0:
+        load *= weight
+        shrink = weight ** (1.0 / 3.0)
+        a *= shrink
+        b *= shrink
     gamma, c, s, _, _, _, arm_x, arm_y, arm_z = frame
     c11, c22, c23 = kalker_coefficients(a / b, params[P_NU])
     xi_x, xi_y, spin = wheel_creepages(
