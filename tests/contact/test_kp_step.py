@@ -37,22 +37,15 @@ from turnout.simulation.run import Runner, build_simulation
 KP = Material(normal="kik-piotrowski")
 
 
-def _contacts(rail: Profile, shift_m: float | None = None) -> tuple[SlicedContact, SlicedContact]:
+def _contacts(
+    wheel: Profile, rail: Profile, shift_m: float | None = None
+) -> tuple[SlicedContact, SlicedContact]:
     pairs = [(0.0, rail)]
     if shift_m is not None:  # a second slice 1 m on: the same rail lowered by shift_m
         lowered = Profile(rail.y, rail.z + shift_m, rail.name + " lowered", rail.kind)
         pairs.append((1.0, lowered))
     slices = RailSlices.from_pairs(pairs, "rail")
-    return SlicedContact(wheel_profile_, slices), SlicedContact(wheel_profile_, slices, material=KP)
-
-
-@pytest.fixture(scope="module", autouse=True)
-def _wheel(wheel_profile: Profile) -> None:
-    global wheel_profile_
-    wheel_profile_ = wheel_profile
-
-
-wheel_profile_: Profile
+    return SlicedContact(wheel, slices), SlicedContact(wheel, slices, material=KP)
 
 
 def _state(contact: SlicedContact, approach: float, y: float = 0.0, x: float = 0.0) -> np.ndarray:
@@ -68,10 +61,10 @@ def _state(contact: SlicedContact, approach: float, y: float = 0.0, x: float = 0
     return ws
 
 
-def test_step_patches_match_the_direct_kp(rail_profile: Profile) -> None:
+def test_step_patches_match_the_direct_kp(wheel_profile: Profile, rail_profile: Profile) -> None:
     # the step's window (every 4th sample, ±20 mm, the candidate's radius) against the direct
     # evaluation on the whole 0.05 mm separation: the merged S1002/UIC60 tread patch included
-    hertz, kp = _contacts(rail_profile)
+    hertz, kp = _contacts(wheel_profile, rail_profile)
     layout = kp.layout
     dy, _, phi = local_pose(1, 0.0, 0.0, 0.0, layout.wheel_offset, layout.nominal_radius,
                             kp.rail_offset)  # fmt: skip
@@ -90,10 +83,12 @@ def test_step_patches_match_the_direct_kp(rail_profile: Profile) -> None:
         assert cand[0, C_N] > 1.05 * cand_h[0, C_N]
 
 
-def test_the_load_is_continuous_in_the_lateral_shift(rail_profile: Profile) -> None:
+def test_the_load_is_continuous_in_the_lateral_shift(
+    wheel_profile: Profile, rail_profile: Profile
+) -> None:
     # the fixed strided grid and a window that only follows the candidate: no jumps as the
     # wheelset moves across the tread (steps of 0.05 mm; Hertz's own variation as the bound)
-    hertz, kp = _contacts(rail_profile)
+    hertz, kp = _contacts(wheel_profile, rail_profile)
     ys = np.linspace(-3e-3, 3e-3, 121)
     for contact in (hertz, kp):
         ws0 = _state(contact, 40e-6)
@@ -109,13 +104,15 @@ def test_the_load_is_continuous_in_the_lateral_shift(rail_profile: Profile) -> N
             assert steps.max() < max(3.0 * bound, 0.02)
 
 
-def test_the_slice_blend_is_exact_for_a_lowered_rail(rail_profile: Profile) -> None:
+def test_the_slice_blend_is_exact_for_a_lowered_rail(
+    wheel_profile: Profile, rail_profile: Profile
+) -> None:
     # between a slice and the same rail 0.1 mm lower, the separation is blended linearly: at
     # x = 0.3 m the rail is 0.03 mm lower everywhere, as one slice lowered by 0.03 mm
-    _, blended = _contacts(rail_profile, 1.0e-4)
-    _, single = _contacts(rail_profile, None)
+    _, blended = _contacts(wheel_profile, rail_profile, 1.0e-4)
+    _, single = _contacts(wheel_profile, rail_profile, None)
     lowered = Profile(rail_profile.y, rail_profile.z + 3.0e-5, "lowered", "rail")
-    shifted = SlicedContact(wheel_profile_, RailSlices.from_pairs([(0.0, lowered)], "r"),
+    shifted = SlicedContact(wheel_profile, RailSlices.from_pairs([(0.0, lowered)], "r"),
                             material=KP)  # fmt: skip
     ws = _state(single, 40e-6)
     ws[WS_Z] += 3.0e-5  # 40 µm into the lowered rail
@@ -185,27 +182,29 @@ def test_kp_and_hertz_see_the_same_first_touch_on_the_nose(wheel_profile: Profil
 
 
 @pytest.mark.parametrize("normal", ["hertz", "kik-piotrowski"])
-def test_a_yawed_wheel_touches_the_section_at_its_lead(rail_profile: Profile, normal: str) -> None:
+def test_a_yawed_wheel_touches_the_section_at_its_lead(
+    wheel_profile: Profile, rail_profile: Profile, normal: str
+) -> None:
     # on a rail dropping 10 mm per metre, a wheelset yawed by 10 mrad touches 7.5 mm behind the
     # axle on the tread: the section there, 75 µm lower than under the axle (an exact check:
     # a vertical shift is blended exactly), against one slice lowered by the same amount
     drop = 0.01
     lowered = Profile(rail_profile.y, rail_profile.z + drop, "lowered", "rail")
     material = Material(normal=normal)
-    ramp = SlicedContact(wheel_profile_, RailSlices.from_pairs([(0.0, rail_profile),
+    ramp = SlicedContact(wheel_profile, RailSlices.from_pairs([(0.0, rail_profile),
                                                                  (1.0, lowered)], "ramp"),
                          material=material)  # fmt: skip
     ws = _state(ramp, 40e-6, x=0.5)
     ws[WS_PSI] = 0.01
     _, total = ramp.evaluate(1, 0.5, ws, speed=30.0)
     # the candidate's lead (Hertz reports it; a KP patch's own lead is its load centroid's)
-    hertz = SlicedContact(wheel_profile_, ramp.slices)
+    hertz = SlicedContact(wheel_profile, ramp.slices)
     lead = hertz.evaluate(1, 0.5, ws, speed=30.0)[0][0, C_X]
     assert lead == pytest.approx(-0.0075, rel=0.05)
 
     def single(shift: float) -> np.ndarray:
         profile = Profile(rail_profile.y, rail_profile.z + shift, "shifted", "rail")
-        contact = SlicedContact(wheel_profile_, RailSlices.from_pairs([(0.0, profile)], "one"),
+        contact = SlicedContact(wheel_profile, RailSlices.from_pairs([(0.0, profile)], "one"),
                                 material=material)  # fmt: skip
         return contact.evaluate(1, 0.0, ws, speed=30.0)[1]
 
